@@ -1,0 +1,11 @@
+# Flags shared by all targets.
+add_compile_options(-Wall -Wextra -Wshadow -Wno-psabi)
+
+# Firmware rules (DESIGN.md §3) for the code that flies: no exceptions, no
+# RTTI, -O2 (Eigen at -Os runs ~3x more instructions; toolchain-facts §3).
+function(swarmsat_freestanding tgt)
+  target_compile_options(${tgt} PRIVATE
+    $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>
+    $<$<NOT:$<CONFIG:Debug>>:-O2>)
+  target_compile_definitions(${tgt} PUBLIC EIGEN_NO_MALLOC EIGEN_NO_IO)
+endfunction()

@@ -1,0 +1,166 @@
+#include "firmware/app/app.hpp"
+
+#include "firmware/core/invariant.hpp"
+
+namespace swarmsat::app {
+
+App::App(const Board& board, const AppConfig& cfg)
+    : board_(board),
+      cfg_(cfg),
+      sched_(board_.clock, board_.power),
+      console_(board_.console),
+      boot_store_(board_.nvm, board_.boot_record_base),
+      health_(board_, sched_, tlm_),
+      mode_task_(*this, cfg_),
+      heartbeat_(console_, cfg_.name, record_.boot_count, *this, tlm_) {
+  core::Task* const tasks[kTaskCount] = {&health_, &mode_task_, &heartbeat_};
+  for (uint8_t t = 0; t < kTaskCount; ++t) {
+    Result<core::TaskId> id = sched_.add(*tasks[t], kTaskPriority[t]);
+    SWARMSAT_INVARIANT(id.ok());  // kTaskCount <= Scheduler::kMaxTasks
+    ids_[t] = id.value();
+  }
+}
+
+uint32_t App::period_us(Mode m, TaskIndex t) const {
+  const uint32_t ms = kTaskPeriodMs[static_cast<uint8_t>(m)][t];
+  if (ms != kConfigured) return ms * 1000;
+  if (t == kTaskHeartbeat) return cfg_.heartbeat_period_s * 1000000;
+  return cfg_.health_period_ms * 1000;
+}
+
+void App::apply_task_rates(Mode m) {
+  for (uint8_t t = 0; t < kTaskCount; ++t) {
+    const uint32_t p = period_us(m, static_cast<TaskIndex>(t));
+    if (p != sched_.period_us(ids_[t])) sched_.set_periodic(ids_[t], p);
+    sched_.set_enabled(ids_[t], p != 0);
+  }
+}
+
+void App::persist() {
+  record_.last_mode = mode_;
+  record_.last_reason = reason_;
+  if (boot_store_.save(record_) != Status::ok) ++tlm_.boot_record_failures;
+}
+
+void App::boot() {
+  const hal::ResetCause cause = board_.reset.cause();
+  Result<BootRecord> loaded = boot_store_.load();
+  const bool first_boot = !loaded.ok();
+  const BootRecord previous = loaded.value_or(BootRecord{});
+
+  record_ = previous;
+  record_.boot_count = previous.boot_count + 1;
+  record_.reset_cause = cause;
+  record_.clean_shutdown = false;  // until a clean shutdown says otherwise
+
+  selftest_ = run_selftest(cfg_.inject_selftest_fault);
+
+  Mode first = Mode::nominal;
+  ModeReason why = ModeReason::boot;
+  if (!selftest_.passed()) {
+    first = Mode::safe;
+    why = ModeReason::selftest_failed;
+  } else if (first_boot) {
+    first = Mode::deploy;
+    why = ModeReason::first_boot;
+  } else if (previous.last_mode == Mode::deploy) {
+    first = Mode::deploy;  // the deployer wait restarts; never transmit early
+    why = previous.clean_shutdown ? ModeReason::boot : ModeReason::unexpected_reset;
+  } else if (!previous.clean_shutdown) {
+    first = Mode::safe;
+    why = ModeReason::unexpected_reset;
+  } else if (previous.last_mode == Mode::safe || previous.last_mode == Mode::low_power) {
+    first = previous.last_mode;
+    why = previous.last_reason;
+  }
+
+  board_.watchdog.start(cfg_.watchdog_timeout_ms);
+  LineWriter<160> w;
+  w.str("BOOT").kv("node", cfg_.name).kv("boot", record_.boot_count);
+  w.kv("reset", hal::to_string(cause)).kv("prev_clean", previous.clean_shutdown ? 1 : 0);
+  w.kv("record", first_boot ? "new" : "loaded");
+  w.kv("selftest", selftest_.passed() ? "pass" : "FAIL").kv("failed_checks", selftest_.failed);
+  console_.line(w);
+
+  enter_mode(first, why);
+}
+
+// Entry and exit actions, the behaviour half of the mode table. Later issues
+// hang their work here (radios quiet in safe, GPS off in low power).
+struct ModeHooks {
+  void (App::*entry)();
+  void (App::*exit)();
+};
+
+void App::count_entry() { ++tlm_.mode_entries[static_cast<uint8_t>(mode_)]; }
+void App::count_exit() { ++tlm_.mode_exits[static_cast<uint8_t>(mode_)]; }
+void App::enter_safe() {
+  count_entry();
+  LineWriter<96> w;
+  w.str("SAFE").kv("node", cfg_.name).kv("reason", to_string(reason_));
+  console_.line(w);
+}
+
+inline constexpr ModeHooks kModeHooks[kModeCount] = {
+    /* deploy    */ {&App::count_entry, &App::count_exit},
+    /* nominal   */ {&App::count_entry, &App::count_exit},
+    /* low_power */ {&App::count_entry, &App::count_exit},
+    /* downlink  */ {&App::count_entry, &App::count_exit},
+    /* safe      */ {&App::enter_safe, &App::count_exit},
+};
+
+void App::enter_mode(Mode to, ModeReason why) {
+  const Mode from = mode_;
+  const bool initial = !mode_set_;
+  if (!initial) (this->*kModeHooks[static_cast<uint8_t>(from)].exit)();
+  mode_set_ = true;
+  mode_ = to;
+  reason_ = why;
+  mode_entered_us_ = board_.clock.now_us();
+  apply_task_rates(to);
+  persist();
+  (this->*kModeHooks[static_cast<uint8_t>(to)].entry)();
+  LineWriter<160> w;
+  w.str("MODE").kv("from", initial ? "boot" : to_string(from)).kv("to", to_string(to)).kv("reason", to_string(why));
+  w.kv("t_s", mode_entered_us_ / 1000000);
+  console_.line(w);
+}
+
+Status App::request_mode(Mode to, ModeReason why) {
+  if (to == mode_) return Status::ok;
+  if (!transition_allowed(mode_, to)) {
+    ++refused_transitions_;
+    return Status::invalid_argument;
+  }
+  enter_mode(to, why);
+  return Status::ok;
+}
+
+void App::shutdown() {
+  record_.clean_shutdown = true;
+  persist();
+  for (core::TaskId id = 0; id < sched_.size(); ++id) {
+    const core::TaskStats& s = sched_.stats(id);
+    LineWriter<160> w;
+    w.str("STATS").kv("node", cfg_.name).kv("task", sched_.name(id)).kv("runs", s.runs);
+    w.kv("overruns", s.overruns).kv("worst_us", s.worst_us).kv("event_wakes", s.event_wakes);
+    w.kv("timeouts", s.timeouts);
+    console_.line(w);
+  }
+  LineWriter<80> w;
+  w.str("SHUTDOWN").kv("node", cfg_.name).kv("clean", 1).kv("boot", record_.boot_count);
+  console_.line(w);
+}
+
+RunOutcome App::run() {
+  boot();
+  while (step()) {
+  }
+  shutdown();
+  RunOutcome out;
+  out.selftest_passed = selftest_.passed();
+  out.clean_shutdown = tlm_.boot_record_failures == 0;
+  return out;
+}
+
+}  // namespace swarmsat::app

@@ -1,0 +1,87 @@
+// The App owns every object of the flight software: scheduler, tasks, mode
+// machine, boot record. A board composes hal/ objects into a Board and hands
+// it here; nothing in firmware/ knows which target it runs on.
+#pragma once
+#include <cstdint>
+
+#include "firmware/app/board.hpp"
+#include "firmware/app/boot_record.hpp"
+#include "firmware/app/console.hpp"
+#include "firmware/app/mode_control.hpp"
+#include "firmware/app/selftest.hpp"
+#include "firmware/app/task_table.hpp"
+#include "firmware/app/telemetry.hpp"
+#include "firmware/core/scheduler.hpp"
+#include "firmware/tasks/health_task.hpp"
+#include "firmware/tasks/heartbeat_task.hpp"
+#include "firmware/tasks/mode_task.hpp"
+
+namespace swarmsat::app {
+
+struct RunOutcome {
+  bool selftest_passed = false;
+  bool clean_shutdown = false;
+  // Process/semihosting exit code a port may use: 0 when all was well.
+  int exit_code() const { return !selftest_passed ? 3 : (clean_shutdown ? 0 : 4); }
+};
+
+class App final : public ModeControl {
+ public:
+  App(const Board& board, const AppConfig& cfg);
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
+
+  // boot(), then step() until the platform signals shutdown, then shutdown().
+  RunOutcome run();
+
+  // Loads and bumps the boot record, runs the self-test, picks the first mode.
+  void boot();
+  // One scheduler step; false once shutdown was signalled.
+  bool step() { return sched_.step(); }
+  // Marks the boot record clean and prints the final task statistics.
+  void shutdown();
+
+  Mode mode() const override { return mode_; }
+  ModeReason mode_reason() const override { return reason_; }
+  uint64_t mode_entered_us() const override { return mode_entered_us_; }
+  Status request_mode(Mode to, ModeReason why) override;
+
+  const BootRecord& boot_record() const { return record_; }
+  const SelfTestResult& selftest() const { return selftest_; }
+  const Telemetry& telemetry() const { return tlm_; }
+  const core::Scheduler& scheduler() const { return sched_; }
+  core::TaskId task_id(TaskIndex t) const { return ids_[t]; }
+  uint32_t refused_transitions() const { return refused_transitions_; }
+
+  // Mode entry/exit actions (see kModeHooks in app.cpp).
+  void count_entry();
+  void count_exit();
+  void enter_safe();
+
+ private:
+  void enter_mode(Mode to, ModeReason why);
+  void apply_task_rates(Mode m);
+  void persist();
+  uint32_t period_us(Mode m, TaskIndex t) const;
+
+  Board board_;
+  AppConfig cfg_;
+  core::Scheduler sched_;
+  Console console_;
+  BootRecordStore boot_store_;
+  BootRecord record_{};
+  SelfTestResult selftest_{};
+  Telemetry tlm_{};
+  Mode mode_ = Mode::deploy;
+  ModeReason reason_ = ModeReason::first_boot;
+  uint64_t mode_entered_us_ = 0;
+  uint32_t refused_transitions_ = 0;
+  bool mode_set_ = false;
+
+  tasks::HealthTask health_;
+  tasks::ModeTask mode_task_;
+  tasks::HeartbeatTask heartbeat_;
+  core::TaskId ids_[kTaskCount] = {};
+};
+
+}  // namespace swarmsat::app

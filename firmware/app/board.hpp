@@ -1,0 +1,38 @@
+// What the flight software needs from a board: the hal/ objects that a BSP,
+// the QEMU image or the host node composes, handed to the App by reference.
+#pragma once
+#include <cstdint>
+
+#include "hal/adc.hpp"
+#include "hal/clock.hpp"
+#include "hal/power.hpp"
+#include "hal/reset_info.hpp"
+#include "hal/storage.hpp"
+#include "hal/uart.hpp"
+#include "hal/watchdog.hpp"
+
+namespace swarmsat::app {
+
+struct Board {
+  hal::Clock& clock;
+  hal::Power& power;
+  hal::Uart& console;
+  hal::Storage& nvm;              // internal non-volatile memory for the boot record
+  uint32_t boot_record_base;      // two erase units from here hold the boot record
+  hal::Watchdog& watchdog;
+  hal::ResetInfo& reset;
+  hal::AdcChannel& battery_adc;   // the battery through its divider
+  uint32_t battery_divider_milli; // battery volts per pin volt, x1000 (PyCubed: 426/110)
+};
+
+struct AppConfig {
+  const char* name = "sat";
+  uint32_t deploy_wait_s = 1800;       // post-separation quiet time
+  uint32_t safe_dwell_s = 3600;        // safe mode after a reset leaves itself after this
+  uint32_t heartbeat_period_s = 60;
+  uint32_t health_period_ms = 1000;
+  uint32_t watchdog_timeout_ms = 8000;
+  bool inject_selftest_fault = false;  // test hook: proves a failing POST is noticed
+};
+
+}  // namespace swarmsat::app

@@ -1,0 +1,105 @@
+#include "firmware/app/boot_record.hpp"
+
+#include "firmware/core/crc.hpp"
+
+namespace swarmsat::app {
+namespace {
+
+void put32(uint8_t* p, uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
+}
+uint32_t get32(const uint8_t* p) {
+  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
+}
+constexpr size_t kCrcOffset = kBootRecordSize - 4;
+
+}  // namespace
+
+void encode_boot_record(const BootRecord& r, uint32_t seq, uint8_t out[kBootRecordSize]) {
+  put32(out + 0, kBootRecordMagic);
+  out[4] = kBootRecordVersion;
+  out[5] = static_cast<uint8_t>(r.reset_cause);
+  out[6] = static_cast<uint8_t>(r.last_mode);
+  // The clean-shutdown flag is the top bit of the reason byte.
+  out[7] = static_cast<uint8_t>(static_cast<uint8_t>(r.last_reason) | (r.clean_shutdown ? 0x80 : 0));
+  put32(out + 8, seq);
+  put32(out + 12, r.boot_count);
+  put32(out + kCrcOffset, crc32(out, kCrcOffset));
+}
+
+bool decode_boot_record(const uint8_t in[kBootRecordSize], BootRecord& r, uint32_t& seq) {
+  if (get32(in) != kBootRecordMagic || in[4] != kBootRecordVersion) return false;
+  if (crc32(in, kCrcOffset) != get32(in + kCrcOffset)) return false;
+  if (in[5] > static_cast<uint8_t>(hal::ResetCause::lockup)) return false;
+  if (in[6] >= kModeCount) return false;
+  if ((in[7] & 0x7F) > static_cast<uint8_t>(ModeReason::downlink_done)) return false;
+  r.reset_cause = static_cast<hal::ResetCause>(in[5]);
+  r.last_mode = static_cast<Mode>(in[6]);
+  r.last_reason = static_cast<ModeReason>(in[7] & 0x7F);
+  r.clean_shutdown = (in[7] & 0x80) != 0;
+  seq = get32(in + 8);
+  r.boot_count = get32(in + 12);
+  return true;
+}
+
+uint32_t BootRecordStore::slot_addr(int slot) const {
+  return base_ + static_cast<uint32_t>(slot) * storage_.geometry().erase_size;
+}
+
+Result<BootRecord> BootRecordStore::load() {
+  BootRecord best{};
+  bool have = false;
+  uint32_t best_seq = 0;
+  Status last_error = Status::no_device;
+  for (int slot = 0; slot < 2; ++slot) {
+    uint8_t buf[kBootRecordSize];
+    const Status s = storage_.read(slot_addr(slot), buf, sizeof(buf));
+    if (s != Status::ok) {
+      last_error = s;
+      continue;
+    }
+    BootRecord r{};
+    uint32_t seq = 0;
+    if (!decode_boot_record(buf, r, seq)) continue;
+    // Serial-number comparison so the sequence may wrap.
+    if (!have || static_cast<int32_t>(seq - best_seq) > 0) {
+      best = r;
+      best_seq = seq;
+      newest_slot_ = slot;
+      have = true;
+    }
+  }
+  if (!have) {
+    newest_slot_ = -1;
+    return last_error;
+  }
+  seq_ = best_seq;
+  return best;
+}
+
+Status BootRecordStore::save(const BootRecord& r) {
+  const hal::StorageGeometry g = storage_.geometry();
+  if (g.erase_size == 0 || 2 * g.erase_size > g.size || base_ % g.erase_size != 0 ||
+      base_ + 2 * g.erase_size > g.size)
+    return Status::invalid_argument;
+  const int target = newest_slot_ == 0 ? 1 : 0;
+  uint8_t buf[kBootRecordSize];
+  encode_boot_record(r, seq_ + 1, buf);
+  Status s = storage_.erase(slot_addr(target));
+  if (s == Status::ok) s = storage_.program(slot_addr(target), buf, sizeof(buf));
+  if (s == Status::ok) {
+    uint8_t check[kBootRecordSize];
+    s = storage_.read(slot_addr(target), check, sizeof(check));
+    for (size_t i = 0; s == Status::ok && i < sizeof(check); ++i)
+      if (check[i] != buf[i]) s = Status::io_error;
+  }
+  if (s != Status::ok) {
+    ++write_failures_;
+    return s;
+  }
+  ++seq_;
+  newest_slot_ = target;
+  return Status::ok;
+}
+
+}  // namespace swarmsat::app

@@ -1,0 +1,85 @@
+#include "firmware/app/config_parse.hpp"
+
+#include <cstdint>
+
+namespace swarmsat::app {
+namespace {
+
+bool same(const char* a, size_t alen, const char* b) {
+  size_t i = 0;
+  for (; i < alen; ++i)
+    if (b[i] != a[i]) return false;
+  return b[i] == 0;
+}
+
+bool parse_u32(const char* s, size_t len, uint32_t& out) {
+  if (len == 0 || len > 10) return false;
+  uint64_t v = 0;
+  for (size_t i = 0; i < len; ++i) {
+    if (s[i] < '0' || s[i] > '9') return false;
+    v = v * 10 + static_cast<uint64_t>(s[i] - '0');
+  }
+  if (v > 0xFFFFFFFFu) return false;
+  out = static_cast<uint32_t>(v);
+  return true;
+}
+
+}  // namespace
+
+ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf, size_t name_cap) {
+  ConfigParseResult res;
+  const char* p = text;
+  while (p && *p) {
+    while (*p == ' ') ++p;
+    if (!*p) break;
+    const char* key = p;
+    while (*p && *p != '=' && *p != ' ') ++p;
+    const size_t klen = static_cast<size_t>(p - key);
+    if (*p != '=') {
+      ++res.rejected;
+      continue;
+    }
+    const char* val = ++p;
+    while (*p && *p != ' ') ++p;
+    const size_t vlen = static_cast<size_t>(p - val);
+
+    uint32_t n = 0;
+    bool ok = true;
+    if (same(key, klen, "name")) {
+      ok = name_buf && vlen > 0 && vlen < name_cap;
+      if (ok) {
+        for (size_t i = 0; i < vlen; ++i) name_buf[i] = val[i];
+        name_buf[vlen] = 0;
+        cfg.name = name_buf;
+      }
+    } else if (same(key, klen, "deploy_wait_s")) {
+      ok = parse_u32(val, vlen, n);
+      if (ok) cfg.deploy_wait_s = n;
+    } else if (same(key, klen, "safe_dwell_s")) {
+      ok = parse_u32(val, vlen, n);
+      if (ok) cfg.safe_dwell_s = n;
+    } else if (same(key, klen, "heartbeat_period_s")) {
+      ok = parse_u32(val, vlen, n) && n > 0;
+      if (ok) cfg.heartbeat_period_s = n;
+    } else if (same(key, klen, "health_period_ms")) {
+      ok = parse_u32(val, vlen, n) && n > 0;
+      if (ok) cfg.health_period_ms = n;
+    } else if (same(key, klen, "watchdog_timeout_ms")) {
+      ok = parse_u32(val, vlen, n) && n > 0;
+      if (ok) cfg.watchdog_timeout_ms = n;
+    } else if (same(key, klen, "inject_selftest_fault")) {
+      ok = parse_u32(val, vlen, n) && n <= 1;
+      if (ok) cfg.inject_selftest_fault = n == 1;
+    } else {
+      ok = false;
+    }
+    if (ok) {
+      ++res.applied;
+    } else {
+      ++res.rejected;
+    }
+  }
+  return res;
+}
+
+}  // namespace swarmsat::app

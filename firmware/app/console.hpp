@@ -1,0 +1,24 @@
+// Line-oriented console on a UART. Lines are the node's voice to whoever
+// listens (a terminal on the bench, the simulator's event log).
+#pragma once
+#include "firmware/core/line_writer.hpp"
+#include "hal/uart.hpp"
+
+namespace swarmsat::app {
+
+class Console {
+ public:
+  explicit Console(hal::Uart& uart) : uart_(uart) {}
+  template <size_t N>
+  void line(LineWriter<N>& w) {
+    w.ch('\n');
+    if (uart_.write(w.data(), w.size()) != hal::Status::ok) ++dropped_;
+  }
+  uint32_t dropped() const { return dropped_; }
+
+ private:
+  hal::Uart& uart_;
+  uint32_t dropped_ = 0;
+};
+
+}  // namespace swarmsat::app

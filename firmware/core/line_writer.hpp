@@ -1,0 +1,79 @@
+// Builds short text lines (console, heartbeat) into a fixed buffer without
+// printf: a full buffer truncates and remembers it did.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+namespace swarmsat {
+
+template <size_t N>
+class LineWriter {
+ public:
+  LineWriter& str(const char* s) {
+    while (s && *s) put(*s++);
+    return *this;
+  }
+  LineWriter& ch(char c) {
+    put(c);
+    return *this;
+  }
+  LineWriter& u64(uint64_t v) {
+    char tmp[20];
+    int n = 0;
+    do {
+      tmp[n++] = static_cast<char>('0' + v % 10);
+      v /= 10;
+    } while (v);
+    while (n) put(tmp[--n]);
+    return *this;
+  }
+  LineWriter& i64(int64_t v) {
+    if (v < 0) {
+      put('-');
+      return u64(static_cast<uint64_t>(-(v + 1)) + 1);
+    }
+    return u64(static_cast<uint64_t>(v));
+  }
+  // value / 10^decimals printed with that many decimals, e.g. fixed(7605, 3) -> "7.605".
+  LineWriter& fixed(int64_t value, int decimals) {
+    int64_t scale = 1;
+    for (int i = 0; i < decimals; ++i) scale *= 10;
+    if (value < 0) {
+      put('-');
+      value = -value;
+    }
+    u64(static_cast<uint64_t>(value / scale));
+    if (decimals > 0) {
+      put('.');
+      int64_t frac = value % scale;
+      for (int64_t d = scale / 10; d > 0; d /= 10) {
+        put(static_cast<char>('0' + (frac / d) % 10));
+      }
+    }
+    return *this;
+  }
+  LineWriter& kv(const char* key, uint64_t v) { return ch(' ').str(key).ch('=').u64(v); }
+  LineWriter& kv(const char* key, const char* v) { return ch(' ').str(key).ch('=').str(v); }
+
+  const uint8_t* data() const { return reinterpret_cast<const uint8_t*>(buf_); }
+  size_t size() const { return len_; }
+  bool truncated() const { return truncated_; }
+  void clear() {
+    len_ = 0;
+    truncated_ = false;
+  }
+
+ private:
+  void put(char c) {
+    if (len_ < N) {
+      buf_[len_++] = c;
+    } else {
+      truncated_ = true;
+    }
+  }
+  char buf_[N];
+  size_t len_ = 0;
+  bool truncated_ = false;
+};
+
+}  // namespace swarmsat

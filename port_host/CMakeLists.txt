@@ -1,0 +1,1 @@
+# port_host: node and simulator
