@@ -1,1 +1,25 @@
-# port_host: node and simulator
+# The satellite as a Linux process, and the simulator that flies several.
+set(SWARMSAT_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
+
+add_library(swarmsat_node STATIC node/fd_stream.cpp node/host_node.cpp)
+target_link_libraries(swarmsat_node PUBLIC swarmsat_firmware swarmsat_hal_wire)
+
+add_executable(swarmsat-node node/main.cpp)
+target_link_libraries(swarmsat-node PRIVATE swarmsat_node)
+set_target_properties(swarmsat-node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${SWARMSAT_BIN_DIR})
+
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+add_library(swarmsat_sim STATIC
+  sim/devices/nor_flash.cpp
+  sim/devices/storage_device.cpp
+  sim/event_log.cpp
+  sim/scenario.cpp
+  sim/simulator.cpp
+  sim/summary.cpp)
+target_include_directories(swarmsat_sim PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(swarmsat_sim PUBLIC swarmsat_hal_wire nlohmann_json::nlohmann_json Threads::Threads)
+
+add_executable(swarmsat-sim sim/main.cpp)
+target_link_libraries(swarmsat-sim PRIVATE swarmsat_sim swarmsat_node)
+set_target_properties(swarmsat-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${SWARMSAT_BIN_DIR})

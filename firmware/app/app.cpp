@@ -10,7 +10,7 @@ App::App(const Board& board, const AppConfig& cfg)
       sched_(board_.clock, board_.power),
       console_(board_.console),
       boot_store_(board_.nvm, board_.boot_record_base),
-      health_(board_, sched_, tlm_),
+      health_(board_, sched_, tlm_, cfg_.battery_sample_s),
       mode_task_(*this, cfg_),
       heartbeat_(console_, cfg_.name, record_.boot_count, *this, tlm_) {
   core::Task* const tasks[kTaskCount] = {&health_, &mode_task_, &heartbeat_};

@@ -31,6 +31,7 @@ struct AppConfig {
   uint32_t safe_dwell_s = 3600;        // safe mode after a reset leaves itself after this
   uint32_t heartbeat_period_s = 60;
   uint32_t health_period_ms = 1000;
+  uint32_t battery_sample_s = 10;
   uint32_t watchdog_timeout_ms = 8000;
   bool inject_selftest_fault = false;  // test hook: proves a failing POST is noticed
 };

@@ -64,6 +64,9 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
     } else if (same(key, klen, "health_period_ms")) {
       ok = parse_u32(val, vlen, n) && n > 0;
       if (ok) cfg.health_period_ms = n;
+    } else if (same(key, klen, "battery_sample_s")) {
+      ok = parse_u32(val, vlen, n) && n > 0;
+      if (ok) cfg.battery_sample_s = n;
     } else if (same(key, klen, "watchdog_timeout_ms")) {
       ok = parse_u32(val, vlen, n) && n > 0;
       if (ok) cfg.watchdog_timeout_ms = n;

@@ -3,9 +3,12 @@
 namespace hal::wire {
 namespace {
 
-// Replies that carry a status byte first turn it into the call's result.
-Status status_of(Status link_status, const uint8_t* rep, size_t rlen) {
-  if (link_status != Status::ok) return link_status;
+// A request whose reply starts with a status byte: returns the link's error
+// or that byte; the reply (status byte included) is in rep[0..rlen).
+Status ask(Link& link, Type type, const uint8_t* payload, size_t len, Type expect, uint8_t* rep,
+           size_t cap, size_t& rlen) {
+  const Status s = link.request(type, payload, len, expect, rep, cap, &rlen);
+  if (s != Status::ok) return s;
   if (rlen < 1) return Status::io_error;
   return static_cast<Status>(rep[0]);
 }
@@ -21,9 +24,7 @@ Status WireSpiDevice::transfer(const uint8_t* tx, uint8_t* rx, size_t len) {
   w.bytes(tx, len);  // null tx clocks out zeros
   uint8_t rep[kMaxPayload];
   size_t rlen = 0;
-  const Status s = status_of(
-      link_.request(Type::spi_xfer, buf, w.size(), Type::spi_data, rep, sizeof(rep), &rlen), rep,
-      rlen);
+  const Status s = ask(link_, Type::spi_xfer, buf, w.size(), Type::spi_data, rep, sizeof(rep), rlen);
   if (s != Status::ok) return s;
   if (rlen != len + 1) return Status::io_error;
   if (rx)
@@ -46,10 +47,10 @@ Status WireSpiDevice::poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t in
   w.bytes(tx, len);
   uint8_t rep[kMaxPayload];
   size_t rlen = 0;
-  const Status link_status =
-      link_.request(Type::spi_poll, buf, w.size(), Type::spi_data, rep, sizeof(rep), &rlen);
-  const Status s = status_of(link_status, rep, rlen);
-  if (link_status != Status::ok || rlen != len + 1) return link_status != Status::ok ? link_status : Status::io_error;
+  const Status s = ask(link_, Type::spi_poll, buf, w.size(), Type::spi_data, rep, sizeof(rep), rlen);
+  // A timeout still carries the last answer.
+  if (s != Status::ok && s != Status::timeout) return s;
+  if (rlen != len + 1) return Status::io_error;
   if (rx)
     for (size_t i = 0; i < len; ++i) rx[i] = rep[1 + i];
   return s;
@@ -67,8 +68,7 @@ Status WireI2cBus::transfer(uint8_t addr, const uint8_t* wdata, size_t wlen, uin
   w.bytes(wdata, wlen);
   uint8_t rep[kMaxPayload];
   size_t n = 0;
-  const Status s = status_of(
-      link_.request(Type::i2c_xfer, buf, w.size(), Type::i2c_data, rep, sizeof(rep), &n), rep, n);
+  const Status s = ask(link_, Type::i2c_xfer, buf, w.size(), Type::i2c_data, rep, sizeof(rep), n);
   if (s != Status::ok) return s;
   if (n != rlen + 1) return Status::io_error;
   for (size_t i = 0; i < rlen; ++i) rdata[i] = rep[1 + i];
@@ -162,17 +162,14 @@ Status WireGpioPin::wait_level(bool level, uint32_t timeout_us) {
   w.u32(timeout_us);
   uint8_t rep[4];
   size_t n = 0;
-  return status_of(
-      link_.request(Type::gpio_wait_level, buf, w.size(), Type::gpio_waited, rep, sizeof(rep), &n),
-      rep, n);
+  return ask(link_, Type::gpio_wait_level, buf, w.size(), Type::gpio_waited, rep, sizeof(rep), n);
 }
 
 Status WireAdcChannel::read_mv(uint32_t& millivolts) {
   uint8_t rep[8];
   size_t n = 0;
   const Status s =
-      status_of(link_.request(Type::adc_read, &channel_, 1, Type::adc_value, rep, sizeof(rep), &n),
-                rep, n);
+      ask(link_, Type::adc_read, &channel_, 1, Type::adc_value, rep, sizeof(rep), n);
   if (s != Status::ok) return s;
   if (n != 5) return Status::io_error;
   Reader r(rep + 1, 4);
@@ -184,9 +181,8 @@ StorageGeometry WireStorage::geometry() const {
   if (!have_geometry_) {
     uint8_t rep[16];
     size_t n = 0;
-    const Status s = status_of(link_.request(Type::store_info, &device_, 1, Type::store_geometry,
-                                             rep, sizeof(rep), &n),
-                               rep, n);
+    const Status s = ask(link_, Type::store_info, &device_, 1, Type::store_geometry,
+                                             rep, sizeof(rep), n);
     if (s == Status::ok && n == 13) {
       Reader r(rep + 1, 12);
       geometry_.size = r.u32();
@@ -208,9 +204,8 @@ Status WireStorage::read(uint32_t addr, uint8_t* out, size_t len) {
     w.u16(static_cast<uint16_t>(n));
     uint8_t rep[kMaxPayload];
     size_t rlen = 0;
-    const Status s = status_of(link_.request(Type::store_read, buf, w.size(), Type::store_data, rep,
-                                             sizeof(rep), &rlen),
-                               rep, rlen);
+    const Status s = ask(link_, Type::store_read, buf, w.size(), Type::store_data, rep,
+                                             sizeof(rep), rlen);
     if (s != Status::ok) return s;
     if (rlen != n + 1) return Status::io_error;
     for (size_t i = 0; i < n; ++i) out[i] = rep[1 + i];
@@ -230,9 +225,7 @@ Status WireStorage::program(uint32_t addr, const uint8_t* data, size_t len) {
   w.bytes(data, len);
   uint8_t rep[4];
   size_t n = 0;
-  return status_of(
-      link_.request(Type::store_program, buf, w.size(), Type::store_done, rep, sizeof(rep), &n),
-      rep, n);
+  return ask(link_, Type::store_program, buf, w.size(), Type::store_done, rep, sizeof(rep), n);
 }
 
 Status WireStorage::erase(uint32_t addr) {
@@ -242,9 +235,7 @@ Status WireStorage::erase(uint32_t addr) {
   w.u32(addr);
   uint8_t rep[4];
   size_t n = 0;
-  return status_of(
-      link_.request(Type::store_erase, buf, w.size(), Type::store_done, rep, sizeof(rep), &n), rep,
-      n);
+  return ask(link_, Type::store_erase, buf, w.size(), Type::store_done, rep, sizeof(rep), n);
 }
 
 Status WireWatchdog::start(uint32_t timeout_ms) {

@@ -1,0 +1,43 @@
+# The front door. Every target first installs what is missing from Debian's
+# packages (scripts/install-deps: quiet when all is there).
+SCENARIO ?= scenarios/vr3x-heartbeat.json
+OUT      ?= out/$(basename $(notdir $(SCENARIO)))
+SIMFLAGS ?=
+
+.PHONY: all deps host sim test flight qemu qemu-test bench clean
+
+all: host
+
+deps:
+	@./scripts/install-deps
+
+host: deps
+	@cmake --preset host >/dev/null
+	@cmake --build --preset host
+
+# Fly a simulated V-R3x swarm (three satellites, one day) and print its report.
+sim: host
+	./build/host/bin/swarmsat-sim $(SCENARIO) --out $(OUT) $(SIMFLAGS)
+
+# Build all three targets and run every test: unit, simulation, QEMU boot.
+test: host flight
+	ctest --preset host
+
+# The flight image: swarmsat-samd51.elf/.bin, map and size report vs budget.
+flight: deps
+	@cmake --preset samd51 >/dev/null
+	@cmake --build --preset samd51
+
+# The Cortex-M4F image for QEMU mps2-an386, and its boot tests alone.
+qemu: deps
+	@cmake --preset qemu-an386 >/dev/null
+	@cmake --build --preset qemu-an386
+
+qemu-test: host
+	ctest --preset host -L qemu
+
+bench: host
+	./bench/run-benchmarks
+
+clean:
+	rm -rf build out

@@ -1,0 +1,67 @@
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include "firmware/app/app.hpp"
+#include "firmware/app/config_parse.hpp"
+#include "hal/wire/wire_hal.hpp"
+#include "port_host/node/fd_stream.hpp"
+#include "port_host/node/node_entry.hpp"
+
+namespace swarmsat {
+// Host: a broken invariant is a bug; stop loudly.
+void invariant_failed(const char* file, int line) {
+  std::fprintf(stderr, "swarmsat-node: invariant failed at %s:%d\n", file, line);
+  std::abort();
+}
+}  // namespace swarmsat
+
+namespace swarmsat::host {
+
+namespace {
+
+// Event bits of this board.
+constexpr hal::EventMask kConsoleRx = 1u << 0;
+
+// The host board: every hal/ object over one wire link, composed for the App.
+struct HostBoard {
+  explicit HostBoard(int fd) : stream(fd), link(stream) {}
+  FdStream stream;
+  hal::wire::Link link;
+};
+
+}  // namespace
+
+int run_node_on_fd(int fd) {
+  auto board = std::make_unique<HostBoard>(fd);
+  hal::wire::HelloAck ack;
+  if (!board->link.hello(hal::wire::NodeKind::host, "host", ack)) {
+    std::fprintf(stderr, "swarmsat-node: handshake with the simulator failed\n");
+    return 5;
+  }
+  hal::wire::Link& link = board->link;
+  hal::wire::WireClock clock(link);
+  hal::wire::WirePower power(link);
+  hal::wire::WireUart console(link, 0, 115200, kConsoleRx);
+  hal::wire::WireStorage nvm(link, 0);
+  hal::wire::WireWatchdog watchdog(link);
+  hal::wire::WireResetInfo reset(link, ack.reset_cause);
+  hal::wire::WireAdcChannel battery(link, 0);
+
+  app::AppConfig cfg;
+  char name[32] = "host";
+  cfg.name = name;
+  app::parse_config(ack.config, cfg, name, sizeof(name));
+
+  const app::Board hw{clock, power, console, nvm, 0, watchdog, reset, battery, 3873};
+  auto app = std::make_unique<app::App>(hw, cfg);
+  const app::RunOutcome outcome = app->run();
+  const int code = link.broken() && !outcome.clean_shutdown ? 6 : outcome.exit_code();
+  const auto ucode = static_cast<uint32_t>(code);
+  const uint8_t bye[4] = {uint8_t(ucode), uint8_t(ucode >> 8), uint8_t(ucode >> 16), uint8_t(ucode >> 24)};
+  link.post(hal::wire::Type::bye, bye, sizeof(bye));
+  link.flush();
+  return code;
+}
+
+}  // namespace swarmsat::host

@@ -1,0 +1,55 @@
+// A node's GPIO pins as the outside world sees them. The node drives its
+// outputs; models drive inputs (drive_input) and edges on pins configured for
+// them raise the node's event bits.
+#pragma once
+#include <cstdint>
+#include <map>
+
+namespace swarmsat::sim {
+
+class GpioBank {
+ public:
+  struct Pin {
+    uint8_t mode = 0;  // hal::PinMode
+    uint8_t edge = 0;  // hal::Edge
+    uint32_t event = 0;
+    bool level = false;
+    bool is_output = false;
+    uint32_t writes = 0;
+  };
+  void configure(uint16_t pin, uint8_t mode, uint8_t edge, uint32_t event) {
+    Pin& p = pins_[pin];
+    p.mode = mode;
+    p.edge = edge;
+    p.event = event;
+    p.is_output = mode == 3;
+    if (mode == 1) p.level = true;  // pull-up idles high
+  }
+  void node_write(uint16_t pin, bool level) {
+    Pin& p = pins_[pin];
+    p.level = level;
+    ++p.writes;
+  }
+  bool read(uint16_t pin) const {
+    auto it = pins_.find(pin);
+    return it != pins_.end() && it->second.level;
+  }
+  // A model changes an input; returns the event bits the edge raises.
+  uint32_t drive_input(uint16_t pin, bool level) {
+    Pin& p = pins_[pin];
+    if (p.level == level) return 0;
+    p.level = level;
+    const bool rising = level;
+    const bool hit = p.edge == 3 || (p.edge == 1 && rising) || (p.edge == 2 && !rising);
+    return hit ? p.event : 0;
+  }
+  const Pin* find(uint16_t pin) const {
+    auto it = pins_.find(pin);
+    return it == pins_.end() ? nullptr : &it->second;
+  }
+
+ private:
+  std::map<uint16_t, Pin> pins_;
+};
+
+}  // namespace swarmsat::sim

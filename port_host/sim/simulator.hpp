@@ -1,0 +1,110 @@
+// The clock master (DESIGN.md §5): lockstep virtual time for every node.
+// Code between two waits takes no simulated time; the clock advances only when
+// every node waits, to the earliest deadline or device event. Nodes are served
+// one at a time in scenario order, so a run with the same seed and builds gives
+// the same event log whether host nodes are processes or threads.
+#pragma once
+#include <sys/types.h>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hal/reset_info.hpp"
+#include "hal/wire/codec.hpp"
+#include "port_host/sim/devices/console_uart.hpp"
+#include "port_host/sim/devices/gpio_bank.hpp"
+#include "port_host/sim/devices/storage_device.hpp"
+#include "port_host/sim/event_log.hpp"
+#include "port_host/sim/scenario.hpp"
+
+namespace swarmsat::sim {
+
+// Runs one host node on a connected socket and returns its exit code. The
+// simulator binary passes the node library's entry; tests may pass their own.
+using NodeThreadEntry = int (*)(int fd);
+
+struct SimOptions {
+  std::string out_dir = "out/sim";
+  std::string launch;                   // overrides the scenario when set
+  std::string node_exe;                 // swarmsat-node for process launch
+  std::string qemu_elf;                 // default image for kind qemu
+  std::string qemu_bin = "qemu-system-arm";
+  NodeThreadEntry thread_entry = nullptr;
+  bool progress = true;
+  uint64_t runaway_limit = 1000000;     // requests without a WAIT
+  int unresponsive_s = 120;             // wall seconds a node may take to answer
+  int max_restarts = 5;
+};
+
+struct TaskSummary {
+  uint64_t runs = 0, overruns = 0, worst_us = 0;
+};
+
+struct NodeSummary {
+  std::string name, kind;
+  uint32_t boots = 0, heartbeats = 0, mode_changes = 0, console_lines = 0;
+  uint32_t watchdog_resets = 0, runaways = 0, restarts = 0;
+  int exit_code = -1;
+  bool clean_shutdown = false;
+  uint64_t requests = 0, waits = 0, wire_errors = 0;
+  std::string last_mode;
+  std::map<std::string, TaskSummary> tasks;
+};
+
+struct SimSummary {
+  std::string scenario;
+  uint64_t seed = 0;
+  double simulated_s = 0, wall_s = 0;
+  std::vector<NodeSummary> nodes;
+  bool ok() const;
+  uint64_t total_overruns() const;
+};
+
+class Simulator {
+ public:
+  Simulator(Scenario scenario, SimOptions options);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  // Runs the whole scenario; throws std::runtime_error on setup failures.
+  const SimSummary& run();
+
+ private:
+  struct Blocked;
+  struct Node;
+
+  void launch(Node& n, hal::ResetCause cause);
+  void launch_process(Node& n);
+  void launch_thread(Node& n);
+  void launch_qemu(Node& n);
+  void stop(Node& n);  // closes the link and reaps the process/thread
+  void restart(Node& n, hal::ResetCause cause, const std::string& why);
+  bool handshake(Node& n);
+  void serve(Node& n);  // handles frames until the node waits, blocks or ends
+  bool read_frame(Node& n, hal::wire::FrameView& f);
+  void handle(Node& n, const hal::wire::FrameView& f);
+  void send(Node& n, hal::wire::Type type, const std::vector<uint8_t>& body);
+  void send_wake(Node& n, uint32_t fired);
+  void on_console_line(Node& n, const std::string& line);
+  void finish(Node& n, const std::string& why);
+  void log(const Node& n, const std::string& kind, const std::string& text);
+  uint64_t next_time() const;
+  void progress(bool final);
+
+  Scenario scenario_;
+  SimOptions opt_;
+  EventLog log_;
+  std::vector<std::unique_ptr<Node>> nodes_;
+  uint64_t now_us_ = 0;
+  uint64_t end_us_ = 0;
+  SimSummary summary_;
+  double wall_start_ = 0, last_progress_ = 0;
+};
+
+}  // namespace swarmsat::sim

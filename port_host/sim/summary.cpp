@@ -1,0 +1,74 @@
+#include "port_host/sim/summary.hpp"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace swarmsat::sim {
+
+std::string format_summary(const SimSummary& s) {
+  std::ostringstream o;
+  char buf[256];
+  const double speed = s.wall_s > 0 ? s.simulated_s / s.wall_s : 0;
+  std::snprintf(buf, sizeof(buf),
+                "scenario %s (seed %llu): %zu nodes, %.0f s simulated in %.2f s wall (%.0fx real "
+                "time)\n",
+                s.scenario.c_str(), static_cast<unsigned long long>(s.seed), s.nodes.size(),
+                s.simulated_s, s.wall_s, speed);
+  o << buf;
+  std::snprintf(buf, sizeof(buf), "%-12s %-5s %5s %10s %5s %-10s %4s %4s %5s  %s\n", "node", "kind",
+                "boots", "heartbeats", "modes", "last_mode", "wdt", "exit", "clean",
+                "tasks: runs/overruns/worst_us");
+  o << buf;
+  for (const NodeSummary& n : s.nodes) {
+    std::string tasks;
+    for (const auto& [name, t] : n.tasks) {
+      if (!tasks.empty()) tasks += ", ";
+      tasks += name + " " + std::to_string(t.runs) + "/" + std::to_string(t.overruns) + "/" +
+               std::to_string(t.worst_us);
+    }
+    std::snprintf(buf, sizeof(buf), "%-12s %-5s %5u %10u %5u %-10s %4u %4d %5s  %s\n",
+                  n.name.c_str(), n.kind.c_str(), n.boots, n.heartbeats, n.mode_changes,
+                  n.last_mode.c_str(), n.watchdog_resets + n.runaways, n.exit_code,
+                  n.clean_shutdown ? "yes" : "NO", tasks.c_str());
+    o << buf;
+  }
+  o << "overruns: " << s.total_overruns() << "\n";
+  o << "result: " << (s.ok() ? "OK" : "FAILED") << "\n";
+  return o.str();
+}
+
+std::string summary_json(const SimSummary& s) {
+  nlohmann::ordered_json j;
+  j["scenario"] = s.scenario;
+  j["seed"] = s.seed;
+  j["simulated_s"] = s.simulated_s;
+  j["wall_s"] = s.wall_s;
+  j["speed_x"] = s.wall_s > 0 ? s.simulated_s / s.wall_s : 0;
+  j["overruns"] = s.total_overruns();
+  j["ok"] = s.ok();
+  for (const NodeSummary& n : s.nodes) {
+    nlohmann::ordered_json jn;
+    jn["name"] = n.name;
+    jn["kind"] = n.kind;
+    jn["boots"] = n.boots;
+    jn["heartbeats"] = n.heartbeats;
+    jn["mode_changes"] = n.mode_changes;
+    jn["last_mode"] = n.last_mode;
+    jn["console_lines"] = n.console_lines;
+    jn["watchdog_resets"] = n.watchdog_resets;
+    jn["runaways"] = n.runaways;
+    jn["restarts"] = n.restarts;
+    jn["exit_code"] = n.exit_code;
+    jn["clean_shutdown"] = n.clean_shutdown;
+    jn["requests"] = n.requests;
+    jn["waits"] = n.waits;
+    jn["wire_errors"] = n.wire_errors;
+    for (const auto& [name, t] : n.tasks)
+      jn["tasks"][name] = {{"runs", t.runs}, {"overruns", t.overruns}, {"worst_us", t.worst_us}};
+    j["nodes"].push_back(jn);
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace swarmsat::sim

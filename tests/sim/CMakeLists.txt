@@ -1,0 +1,50 @@
+# Simulation scenarios run by ctest (DESIGN.md §10, rung 2).
+set(SIM $<TARGET_FILE:swarmsat-sim>)
+set(RUN ${CMAKE_CURRENT_SOURCE_DIR}/run_scenario.cmake)
+set(OUTS ${CMAKE_CURRENT_BINARY_DIR}/out)
+
+function(swarmsat_sim_test name)
+  cmake_parse_arguments(T "" "SCENARIO;COMPARE_WITH;EXPECT_EXIT" "ARGS;CHECKS;DEPENDS" ${ARGN})
+  set(defs -DSIM=${SIM} -DSCENARIO=${T_SCENARIO} -DOUT=${OUTS}/${name})
+  if(T_ARGS)
+    string(REPLACE ";" "\\;" a "${T_ARGS}")
+    list(APPEND defs "-DARGS=${a}")
+  endif()
+  if(T_CHECKS)
+    string(REPLACE ";" "\\;" c "${T_CHECKS}")
+    list(APPEND defs "-DCHECKS=${c}")
+  endif()
+  if(T_COMPARE_WITH)
+    list(APPEND defs -DCOMPARE_WITH=${OUTS}/${T_COMPARE_WITH})
+  endif()
+  if(DEFINED T_EXPECT_EXIT)
+    list(APPEND defs -DEXPECT_EXIT=${T_EXPECT_EXIT})
+  endif()
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} ${defs} -P ${RUN})
+  if(T_DEPENDS)
+    set_tests_properties(${name} PROPERTIES DEPENDS "${T_DEPENDS}")
+  endif()
+endfunction()
+
+set(TRIO ${CMAKE_CURRENT_SOURCE_DIR}/trio_2h.json)
+# Heartbeats at t = 0, 60, ..., 7200 s: 121 (cera beats every 30 s: 241).
+swarmsat_sim_test(sim_trio_process SCENARIO ${TRIO} ARGS --launch process
+  CHECKS "littlefoot:heartbeats:EQ:121" "cera:heartbeats:EQ:241" "*:exit_code:EQ:0"
+         "*:tasks.health.overruns:EQ:0" "*:tasks.health.runs:EQ:7201"
+         "*:last_mode:EQ:nominal" "*:watchdog_resets:EQ:0")
+swarmsat_sim_test(sim_trio_process_again SCENARIO ${TRIO} ARGS --launch process
+  COMPARE_WITH sim_trio_process DEPENDS sim_trio_process)
+swarmsat_sim_test(sim_trio_thread SCENARIO ${TRIO} ARGS --launch thread
+  COMPARE_WITH sim_trio_process DEPENDS sim_trio_process)
+# A different seed still flies; the log may differ only where models use it.
+swarmsat_sim_test(sim_bad_scenario SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/bad_scenario.json
+  EXPECT_EXIT 2)
+
+if(SWARMSAT_AN386_ELF)
+  # The Cortex-M4F image flies next to two host nodes for 35 simulated minutes.
+  swarmsat_sim_test(sim_qemu_trio SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/qemu_trio.json
+    ARGS --qemu-elf ${SWARMSAT_AN386_ELF}
+    CHECKS "qemu1:heartbeats:GE:30" "qemu1:exit_code:EQ:0" "qemu1:clean_shutdown:EQ:ON"
+           "*:exit_code:EQ:0" "*:tasks.health.overruns:EQ:0")
+  set_tests_properties(sim_qemu_trio PROPERTIES TIMEOUT 600)
+endif()
