@@ -44,6 +44,7 @@ add_custom_command(TARGET swarmsat-samd51 POST_BUILD
     -DMAP=${_map}
     -DELF=$<TARGET_FILE:swarmsat-samd51>
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/swarmsat-samd51.size.txt
+    -DBIN=${CMAKE_CURRENT_BINARY_DIR}/swarmsat-samd51.bin
     -DFLASH_BUDGET=${SWARMSAT_FLASH_BUDGET}
     -DRAM_BUDGET=${SWARMSAT_RAM_BUDGET}
     -DREADELF=${SWARMSAT_READELF}

@@ -1,7 +1,7 @@
 // hal::ResetInfo from RSTC.RCAUSE (hardware-facts §6.7) and the fault record
-// (fault.hpp): a system reset request is `software` unless a fault handler or
-// the invariant handler left a record, then it is `lockup`. The cause is
-// latched once at construction, before anything can overwrite the record.
+// (fault.hpp): a reset that followed a recorded fault, invariant failure or
+// unexpected interrupt is `lockup`; a plain system reset request is
+// `software`. Latched once at construction, which consumes the record.
 #pragma once
 #include <cstdint>
 

@@ -133,6 +133,8 @@ extern "C" [[gnu::used]] void swarmsat_startup() {
   reg::r32(reg::kScbShcsr) = reg::r32(reg::kScbShcsr) | reg::kScbShcsrFaultsEnable;
 
   // Bounded by the linker's symbols; words, as the script aligns both ends to 4.
+  // GCC may turn these loops into memcpy/memset calls: newlib's use no
+  // static data, so that is safe before .data and .bss exist.
   const uint32_t* src = __data_load;
   for (uint32_t* dst = __data_start; dst < __data_end; ++dst, ++src) *dst = *src;
   for (uint32_t* dst = __bss_start; dst < __bss_end; ++dst) *dst = 0;

@@ -10,7 +10,9 @@
  * fails ("region FLASH overflowed") before code can overlap them.
  *
  * Stack: .stack_reserve, 16 KiB at the top of RAM (toolchain-facts §3: the
- * Eigen code needs more than 8 KiB). No heap region exists at all.
+ * Eigen code needs more than 8 KiB). No heap: the script defines no `end`
+ * symbol, so anything that pulls in newlib's malloc (through libnosys's
+ * _sbrk) fails the link with "undefined reference to `end'".
  */
 
 __flash_origin = DEFINED(__flash_origin) ? __flash_origin : 0x00000000;
@@ -25,6 +27,12 @@ MEMORY
   BOOTREC (r)  : ORIGIN = __flash_end - __nvm_boot_record_size, LENGTH = __nvm_boot_record_size
   RAM (rwx)    : ORIGIN = 0x20000000, LENGTH = 192K
 }
+
+/* The boot record's flash blocks: addresses only, nothing links there. */
+__nvm_boot_record_start = ORIGIN(BOOTREC);
+__nvm_boot_record_end = ORIGIN(BOOTREC) + LENGTH(BOOTREC);
+__ram_start = ORIGIN(RAM);
+__ram_end = ORIGIN(RAM) + LENGTH(RAM);
 
 ENTRY(Reset_Handler)
 
@@ -112,13 +120,6 @@ SECTIONS
     . = . + __stack_size;
     __stack_top = .;
   } > RAM
-
-  /* The boot record's flash blocks: addresses only, nothing links there. */
-  __nvm_boot_record_start = ORIGIN(BOOTREC);
-  __nvm_boot_record_end = ORIGIN(BOOTREC) + LENGTH(BOOTREC);
-
-  __ram_start = ORIGIN(RAM);
-  __ram_end = ORIGIN(RAM) + LENGTH(RAM);
 
   /* Nothing of the toolchain's start files (linked with -nostartfiles). */
   /DISCARD/ : { *(.init) *(.fini) *(.fini_array*) *(.dtors*) }

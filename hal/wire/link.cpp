@@ -85,6 +85,7 @@ Status Link::request(Type type, const uint8_t* payload, size_t len, Type expect,
 
 void Link::handle_wake(Reader& r) {
   pending_ |= r.u32();
+  horizon_us_ = r.u64();
   while (r.remaining() > 0 && !r.failed()) {
     const auto rec = static_cast<WakeRecord>(r.u8());
     if (rec != WakeRecord::uart_rx) {
@@ -111,8 +112,16 @@ EventMask Link::wait(uint64_t until_us, EventMask mask) {
     pending_ &= ~fired;
     return fired;
   }
+  if (until_us <= now_us_) return 0;
   uint8_t buf[12];
   Writer w(buf, sizeof(buf));
+  if (until_us <= horizon_us_) {
+    now_us_ = until_us;
+    ++stats_.local_waits;
+    w.u64(now_us_);
+    post(Type::advance, buf, w.size());
+    return 0;
+  }
   w.u64(until_us);
   w.u32(mask);
   post(Type::wait, buf, w.size());

@@ -41,7 +41,8 @@ struct HelloAck {
 
 struct LinkStats {
   uint32_t requests = 0;
-  uint32_t waits = 0;
+  uint32_t waits = 0;        // round trips to the simulator
+  uint32_t local_waits = 0;  // waits that ended inside the horizon
   uint32_t errors = 0;  // unexpected or undecodable replies
 };
 
@@ -60,7 +61,10 @@ class Link {
   Status request(Type type, const uint8_t* payload, size_t len, Type expect, uint8_t* out,
                  size_t cap, size_t* out_len);
   // WAIT(until, mask); returns the events the WAKE reported (shutdown when the
-  // link is broken) and hands UART data to the registered sinks.
+  // link is broken) and hands UART data to the registered sinks. A wait that
+  // ends before the horizon of the last WAKE needs no round trip: nothing
+  // outside the node can happen to it before then, so its clock simply moves
+  // (and an `advance` frame tells the simulator when later frames happened).
   EventMask wait(uint64_t until_us, EventMask mask);
   bool flush();
 
@@ -82,6 +86,7 @@ class Link {
   uint8_t tx_[2 * kMaxFrame];
   size_t tx_len_ = 0;
   uint64_t now_us_ = 0;
+  uint64_t horizon_us_ = 0;
   bool broken_ = false;
   EventMask pending_ = 0;
   LinkStats stats_;

@@ -30,6 +30,7 @@ enum class Type : uint8_t {
   time_get = 0x53,
   reset_request = 0x54,  // posted; the node stops, the simulator restarts it
   bye = 0x55,            // posted; the node is exiting with a code
+  advance = 0x56,        // posted; the node's clock moved to u64 now within its horizon
 
   // simulator -> node; every payload starts with u64 now_us
   hello_ack = 0x81,

@@ -95,6 +95,10 @@ struct Simulator::Node {
   uint64_t requests_since_wait = 0;
   bool shutting_down = false;
   int bye_code = -1;
+  // The node's own clock: at or ahead of the simulator's lockstep time, never
+  // beyond the horizon it was granted in its last WAKE.
+  uint64_t local_us = 0;
+  uint64_t horizon_us = 0;
   hal::ResetCause reset_cause = hal::ResetCause::power_on;
   // devices
   ConsoleUart console;
@@ -147,8 +151,17 @@ Simulator::~Simulator() {
   for (auto& n : nodes_) stop(*n);
 }
 
+uint64_t Simulator::horizon(const Node& n) const {
+  // Nothing outside a node can reach it yet (no shared devices such as a
+  // radio channel exist), so a node may run ahead up to a quantum, bounded
+  // only to keep the log buffer small and progress visible. Device models
+  // with their own future events for the node must bound this too.
+  if (n.shutting_down) return n.local_us;
+  return std::min(end_us_, n.local_us + opt_.quantum_us);
+}
+
 void Simulator::log(const Node& n, const std::string& kind, const std::string& text) {
-  log_.write(now_us_, n.spec.name, kind, text);
+  log_.add(n.local_us, n.index, n.spec.name, kind, text);
 }
 
 // --- launching nodes --------------------------------------------------------
@@ -161,6 +174,8 @@ void Simulator::launch(Node& n, hal::ResetCause cause) {
   n.bye_code = -1;
   n.shutting_down = false;
   n.uart_rx.clear();
+  n.local_us = std::max(n.local_us, now_us_);
+  n.horizon_us = n.local_us;
   if (n.spec.kind == "qemu") {
     launch_qemu(n);
   } else if (opt_.launch == "thread") {
@@ -319,7 +334,7 @@ void Simulator::restart(Node& n, hal::ResetCause cause, const std::string& why) 
 void Simulator::send(Node& n, Type type, const std::vector<uint8_t>& body) {
   std::vector<uint8_t> payload;
   payload.reserve(8 + body.size());
-  put_u64(payload, now_us_);
+  put_u64(payload, n.local_us);
   payload.insert(payload.end(), body.begin(), body.end());
   uint8_t frame[hal::wire::kMaxFrame];
   const size_t len = hal::wire::encode_frame(type, payload.data(), payload.size(), frame,
@@ -344,6 +359,9 @@ void Simulator::send_wake(Node& n, uint32_t fired) {
   const uint32_t deliver = (n.pending | fired);
   put_u32(body, deliver);
   n.pending = 0;
+  n.local_us = std::max(n.local_us, now_us_);
+  n.horizon_us = horizon(n);
+  put_u64(body, n.horizon_us);
   for (auto& [port, bytes] : n.uart_rx) {
     size_t off = 0;
     while (off < bytes.size() && body.size() + 4 + 64 < hal::wire::kMaxPayload - 8) {
@@ -467,16 +485,20 @@ void Simulator::handle(Node& n, const FrameView& f) {
     case Type::gpio_wait_level: {
       const uint16_t pin = r.u16();
       const bool level = r.u8() != 0;
-      const uint64_t deadline = now_us_ + r.u32();
+      const uint64_t deadline = n.local_us + r.u32();
       auto check = [this, &n, pin, level, deadline](uint64_t now) {
         if (n.gpio.read(pin) == level || now >= deadline) {
+          n.local_us = std::max(n.local_us, std::min(now, deadline));
           send(n, Type::gpio_waited,
                std::vector<uint8_t>{uint8_t(n.gpio.read(pin) == level ? Status::ok : Status::timeout)});
           return true;
         }
         return false;
       };
-      if (!check(now_us_)) {
+      // No model drives a pin on its own yet, so a pin that does not match
+      // now cannot change before the timeout: answer at once when the node's
+      // horizon covers it.
+      if (!check(n.local_us) && !(deadline <= n.horizon_us && check(deadline))) {
         n.blocked = Blocked{deadline, check};
         n.state = Node::State::blocked;
       }
@@ -557,24 +579,47 @@ void Simulator::handle(Node& n, const FrameView& f) {
         break;
       }
       // The part is busy for its program/erase time: the node waits that long.
-      const uint64_t done = now_us_ + takes;
-      n.blocked = Blocked{done, [this, &n, done](uint64_t now) {
-                            if (now < done) return false;
-                            send(n, Type::store_done,
-                                 std::vector<uint8_t>{static_cast<uint8_t>(Status::ok)});
-                            return true;
-                          }};
-      n.state = Node::State::blocked;
+      const uint64_t done = n.local_us + takes;
+      auto complete = [this, &n, done](uint64_t now) {
+        if (now < done) return false;
+        n.local_us = std::max(n.local_us, done);
+        send(n, Type::store_done, std::vector<uint8_t>{static_cast<uint8_t>(Status::ok)});
+        return true;
+      };
+      // The NVM is the node's own: within its horizon it just takes the time.
+      if (done <= n.horizon_us) {
+        complete(done);
+      } else {
+        n.blocked = Blocked{done, complete};
+        n.state = Node::State::blocked;
+      }
       break;
     }
     case Type::wdt_start:
       n.wdt_started = true;
       n.wdt_timeout_us = uint64_t{r.u32()} * 1000;
-      n.wdt_last_kick = now_us_;
+      n.wdt_last_kick = n.local_us;
       break;
     case Type::wdt_kick:
-      n.wdt_last_kick = now_us_;
+      n.wdt_last_kick = n.local_us;
       break;
+    case Type::advance: {
+      const uint64_t t = r.u64();
+      n.requests_since_wait = 0;
+      ++n.sum.waits;
+      if (t < n.local_us || t > n.horizon_us) {
+        ++n.sum.wire_errors;
+        log(n, "fault", "advance_outside_horizon t=" + std::to_string(t));
+        finish(n, "protocol_error");
+        break;
+      }
+      n.local_us = t;
+      if (n.wdt_started && n.local_us > n.wdt_last_kick + n.wdt_timeout_us) {
+        ++n.sum.watchdog_resets;
+        restart(n, hal::ResetCause::watchdog, "watchdog");
+      }
+      break;
+    }
     case Type::time_get:
       send(n, Type::time, {});
       break;
@@ -584,7 +629,7 @@ void Simulator::handle(Node& n, const FrameView& f) {
       n.wait_mask = r.u32();
       if (n.shutting_down) {
         send_wake(n, hal::kEventShutdown);
-      } else if ((n.pending & n.wait_mask) || n.wait_until <= now_us_) {
+      } else if ((n.pending & n.wait_mask) || n.wait_until <= n.local_us) {
         send_wake(n, 0);
       } else {
         n.state = Node::State::waiting;
@@ -677,16 +722,17 @@ const SimSummary& Simulator::run() {
     std::vector<Node*> woken;
     for (auto& np : nodes_) {
       Node& n = *np;
-      if (n.state != Node::State::finished && n.wdt_started &&
+      if (n.state == Node::State::waiting && n.wdt_started &&
           now_us_ > n.wdt_last_kick + n.wdt_timeout_us) {
         ++n.sum.watchdog_resets;
+        n.local_us = std::max(n.local_us, n.wdt_last_kick + n.wdt_timeout_us);
         restart(n, hal::ResetCause::watchdog, "watchdog");
-        woken.push_back(&n);
         continue;
       }
       if (n.state == Node::State::blocked && n.blocked.next_check <= now_us_) {
         if (n.blocked.check(now_us_)) {
           n.state = Node::State::running;
+          n.horizon_us = std::max(n.horizon_us, n.local_us);
           woken.push_back(&n);
         }
       } else if (n.state == Node::State::waiting &&
@@ -696,9 +742,9 @@ const SimSummary& Simulator::run() {
       }
     }
     for (Node* n : woken) serve(*n);
-    const bool woke = !woken.empty();
+    log_.flush_before(now_us_);
     progress(false);
-    if (!woke && now_us_ >= end_us_) break;
+    if (woken.empty() && now_us_ >= end_us_) break;
     bool any = false;
     for (auto& np : nodes_) any = any || np->state != Node::State::finished;
     if (!any) break;
@@ -714,13 +760,10 @@ const SimSummary& Simulator::run() {
         send_wake(n, hal::kEventShutdown);
         serve(n);
       } else if (n.state == Node::State::blocked) {
-        const uint64_t saved = now_us_;
-        now_us_ = std::max(now_us_, n.blocked.next_check);
-        if (n.blocked.check(now_us_)) {
+        if (n.blocked.check(std::max(now_us_, n.blocked.next_check))) {
           n.state = Node::State::running;
           serve(n);
         }
-        now_us_ = saved;
       } else if (n.state == Node::State::running) {
         serve(n);
       }
@@ -729,7 +772,7 @@ const SimSummary& Simulator::run() {
   progress(true);
   summary_.scenario = scenario_.name;
   summary_.seed = scenario_.seed;
-  summary_.simulated_s = static_cast<double>(now_us_) / 1e6;
+  summary_.simulated_s = static_cast<double>(end_us_) / 1e6;
   summary_.wall_s = wall_now() - wall_start_;
   summary_.nodes.clear();
   for (auto& np : nodes_) summary_.nodes.push_back(np->sum);

@@ -39,6 +39,7 @@ struct SimOptions {
   uint64_t runaway_limit = 1000000;     // requests without a WAIT
   int unresponsive_s = 120;             // wall seconds a node may take to answer
   int max_restarts = 5;
+  uint64_t quantum_us = 10000000;       // how far a node may run ahead of the clock
 };
 
 struct TaskSummary {
@@ -95,6 +96,7 @@ class Simulator {
   void finish(Node& n, const std::string& why);
   void log(const Node& n, const std::string& kind, const std::string& text);
   uint64_t next_time() const;
+  uint64_t horizon(const Node& n) const;
   void progress(bool final);
 
   Scenario scenario_;
