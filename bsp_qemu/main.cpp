@@ -45,7 +45,8 @@ void print_stack(hal::Uart& uart) {
 
 int usage(hal::Uart& uart, const Command& cmd) {
   LineWriter<160> w;
-  w.str("USAGE unknown command '").str(cmd.mode).ch(' ').str(cmd.args);
+  w.str("USAGE unknown command '").str(cmd.mode);
+  if (*cmd.args) w.ch(' ').str(cmd.args);
   w.str("'; modes: selftest [fault] | sim <prefix> | fault | invariant");
   print(uart, w);
   return kExitUsage;
@@ -140,8 +141,14 @@ int main() {
   using namespace swarmsat::bsp_qemu;
   CmsdkUart uart0(CmsdkUart::kUart0Base, kSysClkHz, 115200);
 
-  char line[256];
-  if (!semihost::get_cmdline(line, sizeof(line))) line[0] = 0;
+  // Too long or unreadable is an error, not "no mode": falling back to the
+  // self-test would turn a simulator's misconfigured launch into exit 0.
+  char line[512];
+  if (!semihost::get_cmdline(line, sizeof(line))) {
+    static constexpr char kMsg[] = "USAGE cannot read the semihosting command line (too long?)\n";
+    (void)uart0.write(reinterpret_cast<const uint8_t*>(kMsg), sizeof(kMsg) - 1);
+    return kExitUsage;
+  }
   const Command cmd = parse_cmdline(line);
 
   if (!*cmd.mode || equal(cmd.mode, "selftest")) {

@@ -15,7 +15,7 @@ namespace swarmsat::bsp_qemu {
 
 class SemihostFifoStream final : public hal::wire::ByteStream {
  public:
-  static constexpr size_t kMaxPrefix = 200;
+  static constexpr size_t kMaxPrefix = 400;  // paths of CI build trees get long
 
   SemihostFifoStream() = default;
   SemihostFifoStream(const SemihostFifoStream&) = delete;

@@ -1,5 +1,6 @@
 #include "port_host/sim/scenario.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -25,7 +26,17 @@ std::string config_value(const json& v, const std::string& origin, const std::st
 
 }  // namespace
 
+Scenario parse_scenario_json(const std::string& text, const std::string& origin);
+
 Scenario parse_scenario(const std::string& text, const std::string& origin) {
+  try {
+    return parse_scenario_json(text, origin);
+  } catch (const nlohmann::json::exception& e) {
+    fail(origin, std::string("wrong type: ") + e.what());
+  }
+}
+
+Scenario parse_scenario_json(const std::string& text, const std::string& origin) {
   json j;
   try {
     j = json::parse(text);
@@ -33,8 +44,8 @@ Scenario parse_scenario(const std::string& text, const std::string& origin) {
     fail(origin, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) fail(origin, "the top level must be an object");
-  static const std::set<std::string> known = {"name", "seed", "duration_s", "launch", "nodes",
-                                              "description"};
+  static const std::set<std::string> known = {"name",  "seed",   "duration_s", "launch",
+                                              "nodes", "faults", "description"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key())) fail(origin, "unknown field '" + it.key() + "'");
 
@@ -89,6 +100,36 @@ Scenario parse_scenario(const std::string& text, const std::string& origin) {
       if (!node_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
     }
     s.nodes.push_back(std::move(spec));
+  }
+  if (j.contains("faults")) {
+    if (!j.at("faults").is_array()) fail(origin, "faults must be an array");
+    size_t k = 0;
+    for (const json& f : j.at("faults")) {
+      const std::string where = "faults[" + std::to_string(k++) + "]";
+      if (!f.is_object()) fail(origin, where + " must be an object");
+      for (auto it = f.begin(); it != f.end(); ++it) {
+        static const std::set<std::string> fault_keys = {"at_s", "node", "kind", "off_s"};
+        if (!fault_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
+      }
+      Fault fault;
+      if (!f.contains("at_s") || !f.at("at_s").is_number() || f.at("at_s").get<double>() < 0)
+        fail(origin, where + ".at_s must be a non-negative number");
+      fault.at_s = f.at("at_s").get<double>();
+      if (!f.contains("node") || !names.count(f.at("node").get<std::string>()))
+        fail(origin, where + ".node must name a node of the scenario");
+      fault.node = f.at("node").get<std::string>();
+      fault.kind = f.contains("kind") ? f.at("kind").get<std::string>() : "";
+      if (fault.kind != "power_cut" && fault.kind != "reset")
+        fail(origin, where + ".kind must be \"power_cut\" or \"reset\"");
+      if (f.contains("off_s")) {
+        if (!f.at("off_s").is_number() || f.at("off_s").get<double>() < 0)
+          fail(origin, where + ".off_s must be a non-negative number");
+        fault.off_s = f.at("off_s").get<double>();
+      }
+      s.faults.push_back(fault);
+    }
+    std::stable_sort(s.faults.begin(), s.faults.end(),
+                     [](const Fault& a, const Fault& b) { return a.at_s < b.at_s; });
   }
   return s;
 }

@@ -16,12 +16,22 @@ struct NodeSpec {
   double battery_v = 7.6;     // fixed for now; the power model arrives later
 };
 
+// Something done to a node at a time: power removed (and restored after
+// off_s), or its reset line pulled.
+struct Fault {
+  double at_s = 0;
+  std::string node;
+  std::string kind;  // power_cut | reset
+  double off_s = 10;
+};
+
 struct Scenario {
   std::string name = "unnamed";
   uint64_t seed = 1;
   double duration_s = 3600;
   std::string launch = "process";  // process | thread: how host nodes run
   std::vector<NodeSpec> nodes;
+  std::vector<Fault> faults;  // sorted by time
 };
 
 // Throws std::runtime_error with a message naming the file and field.

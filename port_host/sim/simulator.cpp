@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "hal/wire/protocol.hpp"
+#include "port_host/sim/devices/device_model.hpp"
 
 namespace swarmsat::sim {
 
@@ -87,7 +88,8 @@ struct Simulator::Node {
   std::string fifo_prefix;
   hal::wire::FrameDecoder decoder;
   // lockstep state
-  enum class State { running, waiting, blocked, finished } state = State::finished;
+  enum class State { running, waiting, blocked, off, finished } state = State::finished;
+  uint64_t power_on_at = kNever;  // while off: when power comes back
   uint64_t wait_until = 0;
   uint32_t wait_mask = 0;
   uint32_t pending = 0;
@@ -104,6 +106,7 @@ struct Simulator::Node {
   ConsoleUart console;
   GpioBank gpio;
   std::unique_ptr<StorageDevice> nvm;
+  DeviceRegistry devices;  // SPI and I2C models, by bus and chip select / address
   std::map<uint8_t, uint32_t> adc_mv;
   std::map<uint8_t, std::vector<uint8_t>> uart_rx;  // bytes waiting for the next WAKE
   // the node's watchdog
@@ -157,7 +160,13 @@ uint64_t Simulator::horizon(const Node& n) const {
   // only to keep the log buffer small and progress visible. Device models
   // with their own future events for the node must bound this too.
   if (n.shutting_down) return n.local_us;
-  return std::min(end_us_, n.local_us + opt_.quantum_us);
+  uint64_t h = std::min(end_us_, n.local_us + opt_.quantum_us);
+  for (size_t i = next_fault_; i < scenario_.faults.size(); ++i)
+    if (scenario_.faults[i].node == n.spec.name) {
+      h = std::min(h, std::max(n.local_us, fault_us(scenario_.faults[i])));
+      break;
+    }
+  return h;
 }
 
 void Simulator::log(const Node& n, const std::string& kind, const std::string& text) {
@@ -278,6 +287,7 @@ void Simulator::launch_qemu(Node& n) {
 }
 
 void Simulator::stop(Node& n) {
+  n.wdt_started = false;  // a board without power has no watchdog running
   if (n.rfd >= 0) ::close(n.rfd);
   if (n.wfd >= 0 && n.wfd != n.rfd) ::close(n.wfd);
   n.rfd = n.wfd = -1;
@@ -504,21 +514,67 @@ void Simulator::handle(Node& n, const FrameView& f) {
       }
       break;
     }
-    case Type::spi_xfer:
-    case Type::spi_poll: {
-      // No SPI device models yet: nothing answers on any chip select.
-      std::vector<uint8_t> body{static_cast<uint8_t>(Status::no_device)};
-      const size_t hdr = f.type == Type::spi_xfer ? 2 : 16;
-      body.resize(1 + (f.len > hdr ? f.len - hdr : 0), 0);
+    case Type::spi_xfer: {
+      const uint8_t bus = r.u8(), cs = r.u8();
+      std::vector<uint8_t> body(1 + r.remaining(), 0);
+      SpiModel* m = n.devices.spi(bus, cs);
+      if (m) m->transfer(n.local_us, r.rest(), body.data() + 1, r.remaining());
+      body[0] = static_cast<uint8_t>(m ? Status::ok : Status::no_device);
       send(n, Type::spi_data, body);
       break;
     }
+    case Type::spi_poll: {
+      const uint8_t bus = r.u8(), cs = r.u8();
+      const uint16_t index = r.u16();
+      const uint8_t mask = r.u8(), value = r.u8();
+      const uint32_t interval = r.u32();
+      const uint64_t deadline = n.local_us + r.u32();
+      std::vector<uint8_t> tx(r.rest(), r.rest() + r.remaining());
+      SpiModel* m = n.devices.spi(bus, cs);
+      if (!m || interval == 0 || index >= tx.size()) {
+        std::vector<uint8_t> body(1 + tx.size(), 0);
+        body[0] = static_cast<uint8_t>(m ? Status::invalid_argument : Status::no_device);
+        send(n, Type::spi_data, body);
+        break;
+      }
+      // The poll loop runs here, one transaction per interval of the node's
+      // time, up to the horizon; past it the node waits for the clock.
+      auto next_poll = std::make_shared<uint64_t>(n.local_us);
+      auto poll = [this, &n, m, tx, index, mask, value, interval, deadline,
+                   next_poll](uint64_t limit) {
+        std::vector<uint8_t> body(1 + tx.size(), 0);
+        while (*next_poll <= limit) {
+          m->transfer(*next_poll, tx.data(), body.data() + 1, tx.size());
+          const bool hit = (body[1 + index] & mask) == value;
+          if (hit || *next_poll >= deadline) {
+            n.local_us = std::max(n.local_us, *next_poll);
+            body[0] = static_cast<uint8_t>(hit ? Status::ok : Status::timeout);
+            send(n, Type::spi_data, body);
+            return true;
+          }
+          *next_poll = std::min(*next_poll + interval, deadline);
+        }
+        return false;
+      };
+      if (!poll(n.horizon_us)) {
+        n.blocked = Blocked{*next_poll, [poll, next_poll, &n](uint64_t now) {
+                              const bool done = poll(now);
+                              if (!done) n.blocked.next_check = *next_poll;
+                              return done;
+                            }};
+        n.state = Node::State::blocked;
+      }
+      break;
+    }
     case Type::i2c_xfer: {
-      r.u8();
-      r.u8();
+      const uint8_t bus = r.u8(), addr = r.u8();
       const uint16_t rlen = r.u16();
-      std::vector<uint8_t> body{static_cast<uint8_t>(Status::nack)};
-      (void)rlen;  // a NACK returns no data
+      std::vector<uint8_t> body(1 + rlen, 0);
+      I2cModel* m = n.devices.i2c(bus, addr);
+      const Status s = m ? m->transfer(n.local_us, r.rest(), r.remaining(), body.data() + 1, rlen)
+                         : Status::nack;
+      if (s != Status::ok) body.resize(1);
+      body[0] = static_cast<uint8_t>(s);
       send(n, Type::i2c_data, body);
       break;
     }
@@ -680,14 +736,40 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
 
 // --- the clock ----------------------------------------------------------------
 
+uint64_t Simulator::fault_us(const Fault& f) { return static_cast<uint64_t>(f.at_s * 1e6 + 0.5); }
+
+void Simulator::apply_faults() {
+  while (next_fault_ < scenario_.faults.size() &&
+         fault_us(scenario_.faults[next_fault_]) <= now_us_) {
+    const Fault& f = scenario_.faults[next_fault_++];
+    for (auto& np : nodes_) {
+      Node& n = *np;
+      if (n.spec.name != f.node || n.state == Node::State::off) continue;
+      n.local_us = std::max(n.local_us, now_us_);
+      if (f.kind == "reset") {
+        restart(n, hal::ResetCause::external, "reset_line");
+      } else {
+        log(n, "power", "off off_s=" + std::to_string(static_cast<uint64_t>(f.off_s)));
+        n.state = Node::State::finished;
+        n.console.flush();
+        stop(n);
+        n.state = Node::State::off;
+        n.power_on_at = now_us_ + static_cast<uint64_t>(f.off_s * 1e6 + 0.5);
+      }
+    }
+  }
+}
+
 uint64_t Simulator::next_time() const {
   uint64_t t = kNever;
+  if (next_fault_ < scenario_.faults.size()) t = fault_us(scenario_.faults[next_fault_]);
   for (const auto& np : nodes_) {
     const Node& n = *np;
     if (n.state == Node::State::waiting)
       t = std::min(t, (n.pending & n.wait_mask) ? now_us_ : n.wait_until);
     if (n.state == Node::State::blocked) t = std::min(t, n.blocked.next_check);
-    if (n.state != Node::State::finished && n.wdt_started)
+    if (n.state == Node::State::off) t = std::min(t, n.power_on_at);
+    if (n.state == Node::State::waiting && n.wdt_started)
       t = std::min(t, n.wdt_last_kick + n.wdt_timeout_us + 1);
   }
   return t;
@@ -716,6 +798,7 @@ const SimSummary& Simulator::run() {
   while (true) {
     const uint64_t t = std::min(next_time(), end_us_);
     if (t > now_us_) now_us_ = t;
+    apply_faults();
     // Every node due at this instant is woken first and then served in
     // scenario order: the nodes compute in parallel, yet each request is
     // answered in a fixed order, so the log does not depend on scheduling.
@@ -727,6 +810,15 @@ const SimSummary& Simulator::run() {
         ++n.sum.watchdog_resets;
         n.local_us = std::max(n.local_us, n.wdt_last_kick + n.wdt_timeout_us);
         restart(n, hal::ResetCause::watchdog, "watchdog");
+        continue;
+      }
+      if (n.state == Node::State::off && n.power_on_at <= now_us_) {
+        n.local_us = std::max(n.local_us, n.power_on_at);
+        n.power_on_at = kNever;
+        log(n, "power", "on");
+        ++n.sum.restarts;
+        n.sum.exit_code = -1;
+        launch(n, hal::ResetCause::power_on);
         continue;
       }
       if (n.state == Node::State::blocked && n.blocked.next_check <= now_us_) {
@@ -755,6 +847,10 @@ const SimSummary& Simulator::run() {
   for (auto& np : nodes_) {
     Node& n = *np;
     n.shutting_down = true;
+    if (n.state == Node::State::off) {
+      log(n, "exit", "why=powered_off_at_end");
+      n.state = Node::State::finished;
+    }
     while (n.state != Node::State::finished) {
       if (n.state == Node::State::waiting) {
         send_wake(n, hal::kEventShutdown);

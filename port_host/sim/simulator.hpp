@@ -97,6 +97,8 @@ class Simulator {
   void log(const Node& n, const std::string& kind, const std::string& text);
   uint64_t next_time() const;
   uint64_t horizon(const Node& n) const;
+  static uint64_t fault_us(const Fault& f);
+  void apply_faults();
   void progress(bool final);
 
   Scenario scenario_;
@@ -104,6 +106,7 @@ class Simulator {
   EventLog log_;
   std::vector<std::unique_ptr<Node>> nodes_;
   uint64_t now_us_ = 0;
+  size_t next_fault_ = 0;
   uint64_t end_us_ = 0;
   SimSummary summary_;
   double wall_start_ = 0, last_progress_ = 0;

@@ -4,7 +4,7 @@ set(RUN ${CMAKE_CURRENT_SOURCE_DIR}/run_scenario.cmake)
 set(OUTS ${CMAKE_CURRENT_BINARY_DIR}/out)
 
 function(swarmsat_sim_test name)
-  cmake_parse_arguments(T "" "SCENARIO;COMPARE_WITH;EXPECT_EXIT" "ARGS;CHECKS;DEPENDS" ${ARGN})
+  cmake_parse_arguments(T "" "SCENARIO;COMPARE_WITH;EXPECT_EXIT" "ARGS;CHECKS;DEPENDS;TWINS" ${ARGN})
   set(defs -DSIM=${SIM} -DSCENARIO=${T_SCENARIO} -DOUT=${OUTS}/${name})
   if(T_ARGS)
     string(REPLACE ";" "\\;" a "${T_ARGS}")
@@ -13,6 +13,10 @@ function(swarmsat_sim_test name)
   if(T_CHECKS)
     string(REPLACE ";" "\\;" c "${T_CHECKS}")
     list(APPEND defs "-DCHECKS=${c}")
+  endif()
+  if(T_TWINS)
+    string(REPLACE ";" "\\;" w "${T_TWINS}")
+    list(APPEND defs "-DTWINS=${w}")
   endif()
   if(T_COMPARE_WITH)
     list(APPEND defs -DCOMPARE_WITH=${OUTS}/${T_COMPARE_WITH})
@@ -41,10 +45,20 @@ swarmsat_sim_test(sim_bad_scenario SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/bad_scen
   EXPECT_EXIT 2)
 
 if(SWARMSAT_AN386_ELF)
-  # The Cortex-M4F image flies next to two host nodes for 35 simulated minutes.
+  # The Cortex-M4F image flies next to two host nodes for 35 simulated minutes;
+  # cera has qemu1's settings, so both must say the same things at the same times.
   swarmsat_sim_test(sim_qemu_trio SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/qemu_trio.json
-    ARGS --qemu-elf ${SWARMSAT_AN386_ELF}
+    ARGS --qemu-elf ${SWARMSAT_AN386_ELF} TWINS "qemu1=cera"
     CHECKS "qemu1:heartbeats:GE:30" "qemu1:exit_code:EQ:0" "qemu1:clean_shutdown:EQ:ON"
            "*:exit_code:EQ:0" "*:tasks.health.overruns:EQ:0")
   set_tests_properties(sim_qemu_trio PROPERTIES TIMEOUT 600)
 endif()
+
+# Power cut and reset line: the boot record survives, the node boots into safe
+# mode (unexpected reset) and leaves it after its dwell; threads give the same log.
+set(CUT ${CMAKE_CURRENT_SOURCE_DIR}/power_cut.json)
+swarmsat_sim_test(sim_power_cut SCENARIO ${CUT}
+  CHECKS "petrie:boots:EQ:2" "cera:boots:EQ:2" "littlefoot:boots:EQ:1" "*:last_mode:EQ:nominal"
+         "petrie:mode_changes:EQ:4" "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON")
+swarmsat_sim_test(sim_power_cut_thread SCENARIO ${CUT} ARGS --launch thread
+  COMPARE_WITH sim_power_cut DEPENDS sim_power_cut)

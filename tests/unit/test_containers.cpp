@@ -116,7 +116,9 @@ TEST(RingBuffer, WrapAround) {
       EXPECT_EQ(out, next_out++);
     }
   }
-  while (r.pop(out)) EXPECT_EQ(out, next_out++);
+  while (r.pop(out)) {
+    EXPECT_EQ(out, next_out++);
+  }
   EXPECT_EQ(next_out, next_in);
 }
 
@@ -141,7 +143,9 @@ TEST(RingBuffer, MatchesADequeModel) {
       }
     }
     ASSERT_EQ(r.size(), model.size());
-    if (!model.empty()) ASSERT_EQ(r.front(), model.front());
+    if (!model.empty()) {
+      ASSERT_EQ(r.front(), model.front());
+    }
   }
 }
 

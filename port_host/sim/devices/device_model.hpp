@@ -1,0 +1,52 @@
+// Bus-level device models and the per-node registry that routes a node's bus
+// transactions to them. A model sees exactly what the chip would: bytes on
+// its chip select or its I2C address, at the node's simulated time.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <utility>
+
+#include "hal/status.hpp"
+
+namespace swarmsat::sim {
+
+class SpiModel {
+ public:
+  virtual ~SpiModel() = default;
+  // One transaction with chip select held low; rx has tx's length.
+  virtual void transfer(uint64_t now_us, const uint8_t* tx, uint8_t* rx, size_t len) = 0;
+};
+
+class I2cModel {
+ public:
+  virtual ~I2cModel() = default;
+  // Write wlen bytes then read rlen; ok, nack or bus_error.
+  virtual hal::Status transfer(uint64_t now_us, const uint8_t* wdata, size_t wlen, uint8_t* rdata,
+                               size_t rlen) = 0;
+};
+
+class DeviceRegistry {
+ public:
+  void attach_spi(uint8_t bus, uint8_t cs, std::unique_ptr<SpiModel> m) {
+    spi_[{bus, cs}] = std::move(m);
+  }
+  void attach_i2c(uint8_t bus, uint8_t addr, std::unique_ptr<I2cModel> m) {
+    i2c_[{bus, addr}] = std::move(m);
+  }
+  SpiModel* spi(uint8_t bus, uint8_t cs) const {
+    auto it = spi_.find({bus, cs});
+    return it == spi_.end() ? nullptr : it->second.get();
+  }
+  I2cModel* i2c(uint8_t bus, uint8_t addr) const {
+    auto it = i2c_.find({bus, addr});
+    return it == i2c_.end() ? nullptr : it->second.get();
+  }
+
+ private:
+  std::map<std::pair<uint8_t, uint8_t>, std::unique_ptr<SpiModel>> spi_;
+  std::map<std::pair<uint8_t, uint8_t>, std::unique_ptr<I2cModel>> i2c_;
+};
+
+}  // namespace swarmsat::sim
