@@ -4,7 +4,7 @@ SCENARIO ?= scenarios/vr3x-heartbeat.json
 OUT      ?= out/$(basename $(notdir $(SCENARIO)))
 SIMFLAGS ?=
 
-.PHONY: all deps host sim test flight qemu qemu-test bench clean
+.PHONY: all deps host sim test test-asan flight qemu qemu-test bench clean
 
 all: host
 
@@ -22,6 +22,12 @@ sim: host
 # Build all three targets and run every test: unit, simulation, QEMU boot.
 test: host flight
 	ctest --preset host
+
+# The host tests again under AddressSanitizer and UBSan.
+test-asan: deps
+	@cmake -S . -B build/asan -DSWARMSAT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+	@cmake --build build/asan -j2
+	ctest --test-dir build/asan --output-on-failure -j2 -LE qemu
 
 # The flight image: swarmsat-samd51.elf/.bin, map and size report vs budget.
 flight: deps

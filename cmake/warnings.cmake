@@ -9,3 +9,13 @@ function(swarmsat_freestanding tgt)
     $<$<NOT:$<CONFIG:Debug>>:-O2>)
   target_compile_definitions(${tgt} PUBLIC EIGEN_NO_MALLOC EIGEN_NO_IO)
 endfunction()
+
+# Host builds can run everything under AddressSanitizer and UBSan:
+#   cmake --preset host -DSWARMSAT_SANITIZE=ON   (or: make test-asan)
+option(SWARMSAT_SANITIZE "host build with -fsanitize=address,undefined" OFF)
+if(SWARMSAT_SANITIZE AND SWARMSAT_TARGET STREQUAL "host")
+  # vptr checks need RTTI, which the firmware is built without.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

@@ -106,6 +106,7 @@ void Link::handle_wake(Reader& r) {
 }
 
 EventMask Link::wait(uint64_t until_us, EventMask mask) {
+  if (broken_) return kEventShutdown;  // no simulator: nothing will ever wake us
   mask |= kEventShutdown;
   if (pending_ & mask) {  // already woken: no round trip
     const EventMask fired = pending_ & mask;

@@ -139,7 +139,7 @@ class FakeUart final : public hal::Uart {
 class FakeStorage final : public hal::Storage {
  public:
   explicit FakeStorage(hal::StorageGeometry g = {16384, 512, 8192})
-      : geo_(g), mem(g.size, 0xFF) {}
+      : mem(g.size, 0xFF), geo_(g) {}
 
   hal::StorageGeometry geometry() const override { return geo_; }
   hal::Status read(uint32_t addr, uint8_t* out, size_t len) override {
@@ -172,15 +172,15 @@ class FakeStorage final : public hal::Storage {
     return std::vector<uint8_t>(mem.begin() + addr, mem.begin() + addr + len);
   }
 
+  std::vector<uint8_t> mem;  // the cells, for tests that inspect or damage them
   uint32_t reads = 0, programs = 0, erases = 0;
   bool fail_all = false;
 
  private:
-  bool in_range(uint32_t addr, size_t len) const { return addr <= geo_.size && len <= geo_.size - addr; }
+  bool in_range(uint32_t addr, size_t len) const {
+    return addr <= geo_.size && len <= geo_.size - addr;
+  }
   hal::StorageGeometry geo_;
-
- public:
-  std::vector<uint8_t> mem;
 };
 
 class FakeWatchdog final : public hal::Watchdog {
