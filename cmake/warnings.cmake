@@ -1,5 +1,7 @@
 # Flags shared by all targets.
 add_compile_options(-Wall -Wextra -Wshadow -Wno-psabi)
+# __FILE__ relative to the tree: shorter invariant strings in flash, same on every machine.
+add_compile_options(-fmacro-prefix-map=${CMAKE_SOURCE_DIR}/=)
 
 # Firmware rules (DESIGN.md §3) for the code that flies: no exceptions, no
 # RTTI, -O2 (Eigen at -Os runs ~3x more instructions; toolchain-facts §3).

@@ -23,9 +23,13 @@ App::App(const Board& board, const AppConfig& cfg)
 
 uint32_t App::period_us(Mode m, TaskIndex t) const {
   const uint32_t ms = kTaskPeriodMs[static_cast<uint8_t>(m)][t];
-  if (ms != kConfigured) return ms * 1000;
-  if (t == kTaskHeartbeat) return cfg_.heartbeat_period_s * 1000000;
-  return cfg_.health_period_ms * 1000;
+  uint64_t us = uint64_t{ms} * 1000;
+  if (ms == kConfigured)
+    us = t == kTaskHeartbeat ? uint64_t{cfg_.heartbeat_period_s} * 1000000
+                             : uint64_t{cfg_.health_period_ms} * 1000;
+  // The scheduler's periods are 32-bit microseconds (71 min); longer ones
+  // saturate rather than wrap into a fast rate.
+  return us > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<uint32_t>(us);
 }
 
 void App::apply_task_rates(Mode m) {

@@ -24,6 +24,9 @@ bool parse_u32(const char* s, size_t len, uint32_t& out) {
   return true;
 }
 
+// Task periods are 32-bit microseconds in the scheduler.
+constexpr uint32_t kMaxPeriodS = 4294;
+
 }  // namespace
 
 ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf, size_t name_cap) {
@@ -59,10 +62,10 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
       ok = parse_u32(val, vlen, n);
       if (ok) cfg.safe_dwell_s = n;
     } else if (same(key, klen, "heartbeat_period_s")) {
-      ok = parse_u32(val, vlen, n) && n > 0;
+      ok = parse_u32(val, vlen, n) && n > 0 && n <= kMaxPeriodS;
       if (ok) cfg.heartbeat_period_s = n;
     } else if (same(key, klen, "health_period_ms")) {
-      ok = parse_u32(val, vlen, n) && n > 0;
+      ok = parse_u32(val, vlen, n) && n > 0 && n <= kMaxPeriodS * 1000;
       if (ok) cfg.health_period_ms = n;
     } else if (same(key, klen, "battery_sample_s")) {
       ok = parse_u32(val, vlen, n) && n > 0;

@@ -36,19 +36,18 @@ class LineWriter {
   }
   // value / 10^decimals printed with that many decimals, e.g. fixed(7605, 3) -> "7.605".
   LineWriter& fixed(int64_t value, int decimals) {
-    int64_t scale = 1;
+    if (decimals < 0) decimals = 0;
+    if (decimals > 18) decimals = 18;
+    uint64_t scale = 1;
     for (int i = 0; i < decimals; ++i) scale *= 10;
-    if (value < 0) {
-      put('-');
-      value = -value;
-    }
-    u64(static_cast<uint64_t>(value / scale));
+    const uint64_t mag =
+        value < 0 ? static_cast<uint64_t>(-(value + 1)) + 1 : static_cast<uint64_t>(value);
+    if (value < 0) put('-');
+    u64(mag / scale);
     if (decimals > 0) {
       put('.');
-      int64_t frac = value % scale;
-      for (int64_t d = scale / 10; d > 0; d /= 10) {
-        put(static_cast<char>('0' + (frac / d) % 10));
-      }
+      const uint64_t frac = mag % scale;
+      for (uint64_t d = scale / 10; d > 0; d /= 10) put(static_cast<char>('0' + (frac / d) % 10));
     }
     return *this;
   }

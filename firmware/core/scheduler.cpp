@@ -28,9 +28,14 @@ void Scheduler::set_periodic(TaskId id, uint32_t period_us, uint32_t phase_us) {
 void Scheduler::set_enabled(TaskId id, bool enabled) {
   if (id >= count_) return;
   Slot& s = slots_[id];
-  if (enabled && !s.enabled) s.next_due = first_slot_at_or_after(s, clock_.now_us());
+  if (enabled && !s.enabled) {
+    const uint64_t now = clock_.now_us();
+    s.next_due = first_slot_at_or_after(s, now);
+    // A wait armed while disabled counts its timeout from the enable.
+    if (s.wait_mask && s.wait_timeout_us) s.timeout_at = now + s.wait_timeout_us;
+  }
   s.enabled = enabled;
-  if (!enabled) s.fired = 0;
+  if (!enabled) cancel_wait(id);  // a disabled task waits for nothing
 }
 
 void Scheduler::wait_event(TaskId id, hal::EventMask mask, uint32_t timeout_us, bool repeat) {
@@ -59,11 +64,13 @@ bool Scheduler::ready(const Slot& s, uint64_t now) const {
 void Scheduler::run(Slot& s, uint64_t now) {
   RunContext ctx{now, Wake::periodic, 0};
   const bool periodic_due = s.next_due <= now;
+  // One run per instant: a timeout that falls on a grid slot is reported as
+  // the timeout, and the slot is consumed by the same run.
   if (s.fired) {
     ctx.reason = Wake::event;
     ctx.events = s.fired;
     ++s.stats.event_wakes;
-  } else if (!periodic_due && s.timeout_at <= now) {
+  } else if (s.timeout_at <= now) {
     ctx.reason = Wake::timeout;
     ++s.stats.timeouts;
   }
@@ -95,8 +102,8 @@ void Scheduler::run(Slot& s, uint64_t now) {
     // Back on the grid: the first slot after the run ended. Every slot passed
     // over (by lateness or by a long run) is an overrun, not a catch-up run.
     uint64_t next = due + s.period_us;
-    if (next <= end) {
-      const uint64_t after = first_slot_at_or_after(s, end + 1);
+    if (next < end) {
+      const uint64_t after = first_slot_at_or_after(s, end);
       s.stats.overruns += static_cast<uint32_t>((after - next) / s.period_us);
       next = after;
     }

@@ -4,8 +4,9 @@
 // counted from boot) and/or be woken by events with an optional timeout.
 // When several tasks are ready the highest priority runs first, ties in the
 // order the tasks were added. A periodic task that runs late is put back on its
-// grid at the first slot after it finished: slots it missed are counted as
-// overruns and never run in a burst. When nothing is ready the scheduler
+// grid at the first slot at or after the end of its run: slots it missed are
+// counted as overruns and never run in a burst. Disabling a task cancels its
+// event wait. When nothing is ready the scheduler
 // sleeps until the earliest deadline or a subscribed event.
 #pragma once
 #include <cstddef>

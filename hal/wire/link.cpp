@@ -51,6 +51,10 @@ bool Link::hello(NodeKind kind, const char* name, HelloAck& ack) {
   ack.node_index = r.u16();
   ack.reset_cause = static_cast<ResetCause>(r.u8());
   ack.seed = r.u32();
+  if (r.failed() || ack.version != kVersion) {
+    broken_ = true;
+    return false;
+  }
   const size_t clen = r.remaining() < sizeof(ack.config) - 1 ? r.remaining() : sizeof(ack.config) - 1;
   const uint8_t* c = r.bytes(clen);
   for (size_t i = 0; i < clen; ++i) ack.config[i] = static_cast<char>(c[i]);
@@ -71,12 +75,13 @@ Status Link::request(Type type, const uint8_t* payload, size_t len, Type expect,
   FrameView f{};
   if (!read_frame(f)) return Status::io_error;
   Reader r(f.payload, f.len);
-  now_us_ = r.u64();
-  if (f.type != expect || r.failed()) {
+  const uint64_t now = r.u64();
+  if (f.type != expect || r.failed() || now < now_us_) {
     ++stats_.errors;
     broken_ = true;  // the two ends disagree about the conversation; stop
     return Status::io_error;
   }
+  now_us_ = now;
   const size_t n = r.remaining() < cap ? r.remaining() : cap;
   for (size_t i = 0; i < n; ++i) out[i] = r.rest()[i];
   if (out_len) *out_len = n;
@@ -130,12 +135,13 @@ EventMask Link::wait(uint64_t until_us, EventMask mask) {
   FrameView f{};
   if (!flush() || !read_frame(f)) return kEventShutdown;
   Reader r(f.payload, f.len);
-  now_us_ = r.u64();
-  if (f.type != Type::wake || r.failed()) {
+  const uint64_t now = r.u64();
+  if (f.type != Type::wake || r.failed() || now < now_us_) {
     ++stats_.errors;
     broken_ = true;
     return kEventShutdown;
   }
+  now_us_ = now;
   handle_wake(r);
   const EventMask fired = pending_ & mask;
   pending_ &= ~fired;

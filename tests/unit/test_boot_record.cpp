@@ -400,10 +400,28 @@ struct CutCounts {
   int new_despite_cut = 0;
 };
 
-// For every n in [0, one save's work]: leave A as the newest copy and an
-// older record Y in the slot the next save will overwrite, cut the power
-// after n bytes of saving B, restore it, and boot a fresh store.
-CutCounts sweep_power_cuts(const NorGeometry& g, uint64_t seed, int target_slot) {
+// Leaves A as the newest copy and an older record Y in the slot the next
+// save will overwrite (slot `target_slot`).
+void prepare(NorStorage& st, int target_slot, const BootRecord& z, const BootRecord& y,
+             const BootRecord& a) {
+  BootRecordStore store(st, 0);
+  EXPECT_FALSE(store.load().ok());
+  if (target_slot == 1) {
+    EXPECT_EQ(store.save(z), Status::ok);  // slot 0
+    EXPECT_EQ(store.save(y), Status::ok);  // slot 1
+    EXPECT_EQ(store.save(a), Status::ok);  // slot 0
+  } else {
+    EXPECT_EQ(store.save(y), Status::ok);  // slot 0
+    EXPECT_EQ(store.save(a), Status::ok);  // slot 1
+  }
+}
+
+// For every n in [0, one save's work]: from the prepared state, cut the power
+// after n bytes of saving B, restore it, and boot a fresh store. With
+// `seed_per_cut` every n gets its own array seed (so its own damage to the
+// interrupted byte); otherwise one prepared array is copied for every n.
+CutCounts sweep_power_cuts(const NorGeometry& g, uint64_t seed, int target_slot,
+                           bool seed_per_cut = true) {
   const BootRecord z = make(10, hal::ResetCause::power_on, Mode::deploy, ModeReason::first_boot, true);
   const BootRecord y = make(11, hal::ResetCause::power_on, Mode::nominal, ModeReason::deploy_timer, true);
   const BootRecord a = make(12, hal::ResetCause::external, Mode::low_power, ModeReason::battery_low, true);
@@ -414,21 +432,20 @@ CutCounts sweep_power_cuts(const NorGeometry& g, uint64_t seed, int target_slot)
   const uint32_t other = g.erase_size - target;
   CutCounts counts;
 
+  NorFlashArray prepared(g, seed);
+  if (!seed_per_cut) {
+    NorStorage st(prepared);
+    prepare(st, target_slot, z, y, a);
+  }
+
   for (uint64_t n = 0; n <= total; ++n) {
     SCOPED_TRACE(testing::Message() << "seed " << seed << " target slot " << target_slot
                                     << " cut after " << n << " of " << total << " bytes");
-    NorFlashArray flash(g, seed * 1000003u + n);
+    NorFlashArray flash = seed_per_cut ? NorFlashArray(g, seed * 1000003u + n) : prepared;
     NorStorage st(flash);
+    if (seed_per_cut) prepare(st, target_slot, z, y, a);
     BootRecordStore store(st, 0);
-    EXPECT_FALSE(store.load().ok());
-    if (target_slot == 1) {
-      EXPECT_EQ(store.save(z), Status::ok);  // slot 0
-      EXPECT_EQ(store.save(y), Status::ok);  // slot 1
-      EXPECT_EQ(store.save(a), Status::ok);  // slot 0
-    } else {
-      EXPECT_EQ(store.save(y), Status::ok);  // slot 0
-      EXPECT_EQ(store.save(a), Status::ok);  // slot 1
-    }
+    EXPECT_TRUE(store.load().ok());
     const uint32_t seq_a = store.sequence();
     EXPECT_TRUE(same(read_slot(st, target).rec, y));
     EXPECT_TRUE(same(read_slot(st, other).rec, a));
@@ -494,7 +511,7 @@ TEST(BootRecordPowerCut, EveryByteOfASaveOnTheSimulatorsNvmGeometry) {
   const NorGeometry g{};  // what the simulator gives a node: 16 KiB, 8 KiB sectors
   ASSERT_EQ(g.erase_size, 8192u);
   for (int slot : {0, 1}) {
-    const CutCounts c = sweep_power_cuts(g, 7, slot);
+    const CutCounts c = sweep_power_cuts(g, 7, slot, /*seed_per_cut=*/false);
     EXPECT_EQ(c.loaded_old + c.loaded_new, static_cast<int>(g.erase_size + kBootRecordSize + 1));
   }
 }

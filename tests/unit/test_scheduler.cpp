@@ -424,3 +424,50 @@ TEST_F(SchedulerTest, NothingArmedSleepsForever) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(SchedulerTest, TimeoutOnAGridSlotRunsOnceAsTheTimeout) {
+  FakeTask a("a", clock);
+  const TaskId id = add(a, 1);
+  // The first run (at 0) arms a wait that times out at 100, on the next slot.
+  a.hook = [&](const RunContext&, size_t i) {
+    if (i == 0) sched.wait_event(id, 0x4, 100);
+  };
+  sched.set_periodic(id, 100, 0);
+  sched.set_enabled(id, true);
+  ASSERT_TRUE(run_until(250));
+  EXPECT_EQ(a.times(), (std::vector<uint64_t>{0, 100, 200}));
+  ASSERT_EQ(a.runs.size(), 3u);
+  EXPECT_EQ(a.runs[1].reason, Wake::timeout);
+  EXPECT_EQ(a.runs[2].reason, Wake::periodic);
+  EXPECT_EQ(sched.stats(id).overruns, 0u);
+  EXPECT_EQ(sched.stats(id).timeouts, 1u);
+}
+
+TEST_F(SchedulerTest, RunTakingExactlyItsPeriodMissesNoSlot) {
+  FakeTask a("a", clock);
+  a.duration_us = 100;
+  const TaskId id = add(a, 1);
+  sched.set_periodic(id, 100, 0);
+  sched.set_enabled(id, true);
+  ASSERT_TRUE(run_until(500));
+  EXPECT_EQ(a.times(), (std::vector<uint64_t>{0, 100, 200, 300, 400}));
+  EXPECT_EQ(sched.stats(id).overruns, 0u);
+}
+
+TEST_F(SchedulerTest, DisablingCancelsTheEventWait) {
+  FakeTask a("a", clock);
+  const TaskId id = add(a, 1);
+  sched.set_periodic(id, 1000, 0);
+  sched.wait_event(id, 0x8, 0, /*repeat=*/true);
+  sched.set_enabled(id, true);
+  sched.set_enabled(id, false);
+  sched.set_enabled(id, true);
+  power.schedule(50, 0x8);
+  ASSERT_TRUE(run_until(1500));
+  EXPECT_EQ(a.times(), (std::vector<uint64_t>{0, 1000}));
+  EXPECT_EQ(sched.stats(id).event_wakes, 0u);
+}
+
+}  // namespace
