@@ -25,6 +25,8 @@ const char* kUsage =
     "  --seed N           override the scenario's seed\n"
     "  --node-exe PATH    swarmsat-node to start (default: next to swarmsat-sim)\n"
     "  --qemu-elf PATH    image for nodes of kind qemu (default: the scenario's elf)\n"
+    "  --quantum-s S      how far a node may run ahead of the common clock (default 10;\n"
+    "                     0 = strict lockstep, one round trip per wait)\n"
     "  --quiet            no progress lines\n"
     "Writes DIR/events.log and DIR/summary.json; exits 0 when every node ran and\n"
     "shut down cleanly, 1 when one did not, 2 on bad usage or a bad scenario.\n";
@@ -65,6 +67,13 @@ int main(int argc, char** argv) {
       opt.node_exe = value("--node-exe");
     } else if (a == "--qemu-elf") {
       opt.qemu_elf = value("--qemu-elf");
+    } else if (a == "--quantum-s") {
+      const double q = std::stod(value("--quantum-s"));
+      if (q < 0) {
+        std::fprintf(stderr, "swarmsat-sim: --quantum-s must be >= 0\n");
+        return 2;
+      }
+      opt.quantum_us = static_cast<uint64_t>(q * 1e6);
     } else if (a == "--quiet") {
       opt.progress = false;
     } else if (!a.empty() && a[0] != '-' && scenario_path.empty()) {

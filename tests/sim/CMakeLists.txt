@@ -40,7 +40,10 @@ swarmsat_sim_test(sim_trio_process_again SCENARIO ${TRIO} ARGS --launch process
   COMPARE_WITH sim_trio_process DEPENDS sim_trio_process)
 swarmsat_sim_test(sim_trio_thread SCENARIO ${TRIO} ARGS --launch thread
   COMPARE_WITH sim_trio_process DEPENDS sim_trio_process)
-# A different seed still flies; the log may differ only where models use it.
+# Strict lockstep (no run-ahead horizon: every wait a round trip) must give
+# the very same log as the default horizon.
+swarmsat_sim_test(sim_trio_strict_lockstep SCENARIO ${TRIO} ARGS --quantum-s 0
+  COMPARE_WITH sim_trio_process DEPENDS sim_trio_process)
 swarmsat_sim_test(sim_bad_scenario SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/bad_scenario.json
   EXPECT_EXIT 2)
 
