@@ -1,6 +1,7 @@
 // swarmsat-node: one satellite as a Linux process, talking to the simulator
 // over an inherited socket (--fd N, as swarmsat-sim starts it) or a Unix
 // socket path (--socket PATH).
+#include <signal.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -13,6 +14,9 @@
 #include "port_host/node/node_entry.hpp"
 
 int main(int argc, char** argv) {
+  // A simulator that ends the run (or cuts the power) closes the socket: the
+  // node sees a broken link and stops, instead of dying of SIGPIPE.
+  ::signal(SIGPIPE, SIG_IGN);
   int fd = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
