@@ -31,3 +31,4 @@ swarmsat_unit_test(test_wire_codec SOURCES ${PROJECT_SOURCE_DIR}/hal/wire/codec.
 target_compile_options(test_wire_codec PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                        -fno-sanitize-recover=undefined)
 target_link_options(test_wire_codec PRIVATE -fsanitize=address,undefined)
+include(${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists_link.cmake)
