@@ -9,14 +9,14 @@ set(SWARMSAT_RAM_BUDGET 98304 CACHE STRING "Flight image static RAM budget incl.
 
 set(SWARMSAT_SAMD51_LD ${PROJECT_SOURCE_DIR}/linker/samd51j19a.ld)
 
+# Host-testable drivers (bsp_samd51/drivers, also built into the host test
+# library by tests/bsp_samd51) plus the target-only files of this directory.
+file(GLOB SWARMSAT_SAMD51_DRIVERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/drivers/*.cpp)
 add_executable(swarmsat-samd51
+  ${SWARMSAT_SAMD51_DRIVERS}
   startup.cpp
+  cortex_m.cpp
   fault.cpp
-  systick_clock.cpp
-  wfi_power.cpp
-  ram_storage.cpp
-  ext_watchdog.cpp
-  rstc_reset_info.cpp
   board.cpp
   main.cpp)
 set_target_properties(swarmsat-samd51 PROPERTIES

@@ -1,34 +1,46 @@
 // The PyCubed mainboard (ATSAMD51J19A) as the App sees it: every hal/ object
-// the flight software needs, composed into a swarmsat::app::Board. For the
-// Foundation issue most parts are minimal or placeholders (README.md); the
-// bsp_samd51 issue swaps in the SERCOM, NVMCTRL, ADC, RTC and WDT drivers
-// here without touching firmware/.
+// the flight software needs, composed into a swarmsat::app::Board.
+//
+//   clock        Timebase: TC0+TC1, 32 bit at 1 MHz, 64-bit us
+//   power        RtcSleep: RTC compare wake-up, IDLE or STANDBY
+//   nvm          NvmStorage: the last two 8 KiB flash blocks (boot record)
+//   watchdog     WdtWatchdog: internal WDT + external WDI on PA23
+//   reset        ResetCauseReader: RSTC.RCAUSE + the fault record
+//   battery_adc  SamdAdcChannel: ADC0 AIN6 (PA06)
+//   console      DiscardUart: PyCubed has no debug UART (see README)
+//
+// Constructing it brings the clocks up first (120 MHz), then starts each
+// driver; what failed is in status(), nothing stops the boot.
 #pragma once
 #include <cstdint>
 
 #include "bsp_samd51/discard_uart.hpp"
-#include "bsp_samd51/ext_watchdog.hpp"
-#include "bsp_samd51/placeholder_adc.hpp"
-#include "bsp_samd51/ram_storage.hpp"
-#include "bsp_samd51/rstc_reset_info.hpp"
-#include "bsp_samd51/systick_clock.hpp"
-#include "bsp_samd51/wfi_power.hpp"
+#include "bsp_samd51/drivers/adc_channel.hpp"
+#include "bsp_samd51/drivers/clock_init.hpp"
+#include "bsp_samd51/drivers/eic.hpp"
+#include "bsp_samd51/drivers/nvm_storage.hpp"
+#include "bsp_samd51/drivers/reset_cause.hpp"
+#include "bsp_samd51/drivers/rtc_sleep.hpp"
+#include "bsp_samd51/drivers/timebase.hpp"
+#include "bsp_samd51/drivers/wdt.hpp"
 #include "firmware/app/board.hpp"
 
 namespace swarmsat::bsp {
 
-// The DFLL48M drives the CPU after reset (hardware-facts §6.5); nothing here
-// changes the clock tree yet.
-inline constexpr uint32_t kCoreHz = 48000000;
-// PyCubed WDT_WDI is PA23 on v02, v04 and v05 (hardware-facts §7.1).
-inline constexpr uint32_t kWdiGroup = 0;
-inline constexpr uint32_t kWdiPin = 23;
 // Battery divider 316k/110k: V_bat = V_pin * 426/110 = 3.8727.
 inline constexpr uint32_t kBatteryDividerMilli = 3873;
 // Wake-up bits (hal::EventMask); bit 31 is kEventShutdown.
 inline constexpr hal::EventMask kEventConsoleRx = 1u << 0;
-// Two 8 KiB NVM blocks for the boot record (linker/samd51j19a.ld).
-inline constexpr uint32_t kBootRecordBytes = 2 * RamStorage::kEraseSize;
+
+// What the bring-up did, for the boot report and telemetry.
+struct BoardStatus {
+  ClockResult clocks{};
+  hal::Status timebase = hal::Status::not_supported;
+  hal::Status sleep = hal::Status::not_supported;
+  hal::Status eic = hal::Status::not_supported;
+  hal::Status adc = hal::Status::not_supported;
+  SupplyInfo supply{};
+};
 
 class PyCubedBoard {
  public:
@@ -37,16 +49,34 @@ class PyCubedBoard {
   PyCubedBoard& operator=(const PyCubedBoard&) = delete;
 
   app::Board board();
-  RstcResetInfo& reset_info() { return reset_; }
+  hal::ResetInfo& reset_info() { return reset_; }
+  const BoardStatus& status() const { return status_; }
+
+  // Interrupt handler bodies; board.cpp routes the vectors here.
+  void on_tc0() { timebase_.on_overflow(); }
+  void on_rtc() { sleep_.on_rtc_interrupt(); }
+  void on_eic() { eic_.on_interrupt(); }
+  // The board's pending wake-up events (kept in sleep_): for any handler.
+  void raise(hal::EventMask events) { sleep_.raise(events); }
 
  private:
-  RstcResetInfo reset_;  // first member: reads RCAUSE and the fault record before anything runs
-  SysTickClock clock_;
-  WfiPower power_;
+  void start_drivers();
+
+  ResetCauseReader reset_;  // first: RCAUSE and the fault record before anything runs
+  ClockResult clocks_;      // second: the clocks every later member depends on
+  BoardStatus status_{};
+  Timebase timebase_;
+  RtcSleep sleep_;
+  Eic eic_;
   DiscardUart console_;
-  RamStorage nvm_;
-  ExternalWatchdog watchdog_;
-  PlaceholderAdc battery_;
+  NvmStorage nvm_;
+  WdtWatchdog watchdog_;
+  SamdAdc adc0_;
+  SamdAdcChannel battery_;
 };
+
+// For interrupt handlers in other files (EIC lines, UART receivers): raises
+// wake-up events on the running board; does nothing before it exists.
+void raise_board_events(hal::EventMask events);
 
 }  // namespace swarmsat::bsp

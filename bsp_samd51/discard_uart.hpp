@@ -1,5 +1,8 @@
-// PLACEHOLDER console until the SERCOM USART driver (bsp_samd51 issue):
-// accepts every write, counts it and drops the bytes; never receives.
+// The console on the flight board: accepts every write, counts it and drops
+// the bytes; never receives. PyCubed has no debug UART: its one wired USART
+// (SERCOM5, PB02/PB03) belongs to the GPS. A real console needs a port
+// chosen for it (v05's UART2 on SERCOM3, PA16/PA17, is a candidate; the
+// SercomUsart driver is ready for it).
 #pragma once
 #include <cstddef>
 #include <cstdint>

@@ -2,30 +2,25 @@
 // records what happened in .noinit RAM and resets the chip.
 #include "bsp_samd51/fault.hpp"
 
-#include <cstddef>
-
-#include "bsp_samd51/regs.hpp"
+#include "bsp_samd51/cortex_m.hpp"
+#include "bsp_samd51/regs/mmio.hpp"
+#include "bsp_samd51/regs/scb.hpp"
 #include "firmware/core/invariant.hpp"
-#include "hal/crc.hpp"
 
+// NOLINTBEGIN(bugprone-reserved-identifier): names the linker script defines
 extern "C" {
 extern uint32_t __ram_start[];
 extern uint32_t __ram_end[];
+// NOLINTEND(bugprone-reserved-identifier)
 }
 
 namespace swarmsat::bsp {
 namespace {
 
-constexpr uint32_t kFaultMagic = 0x544C4146u;  // "FALT"
-constexpr size_t kCrcSpan = offsetof(FaultRecord, crc);
-
-// The one record; .noinit so the startup code neither zeroes nor copies it
+// Mutable global, needed by the fault handlers: they run when no object
+// can be trusted. .noinit so the startup code neither zeroes nor copies it
 // and it survives the reset that follows the fault.
 [[gnu::section(".noinit")]] FaultRecord g_fault_record;
-
-uint32_t record_crc(const FaultRecord& r) {
-  return hal::crc32(reinterpret_cast<const uint8_t*>(&r), kCrcSpan);
-}
 
 // Exception frames can only be read where RAM is: a fault taken on a wild
 // stack pointer must not fault again while recording.
@@ -37,47 +32,31 @@ bool frame_readable(const uint32_t* frame) {
 
 }  // namespace
 
-bool take_fault_record(FaultRecord& out) {
-  const FaultRecord r = g_fault_record;
-  g_fault_record.magic = 0;
-  if (r.magic != kFaultMagic || r.crc != record_crc(r)) return false;
-  out = r;
-  return true;
-}
-
-void system_reset() {
-  reg::dsb();  // let outstanding writes (the fault record) finish first
-  reg::r32(reg::kScbAircr) = reg::kScbAircrSysResetReq;
-  reg::dsb();
-  // The reset takes a few cycles; should it never come, fault so the
-  // external watchdog (or a core lockup) ends this instead of a silent hang.
-  for (uint32_t i = 0; i < 100000u; ++i) asm volatile("" ::: "memory");
-  __builtin_trap();
-}
+FaultRecord& fault_record_slot() { return g_fault_record; }
 
 void fault_reset(FaultKind kind, const uint32_t* frame, const char* file, int32_t line) {
   asm volatile("cpsid i" ::: "memory");
+  const regs::Scb& scb = block_at<regs::Scb>(regs::kScbBase);
   FaultRecord r{};
-  r.magic = kFaultMagic;
   r.kind = kind;
   if (frame != nullptr && frame_readable(frame)) {
     r.lr = frame[5];
     r.pc = frame[6];
   }
-  r.cfsr = reg::r32(reg::kScbCfsr);
-  r.hfsr = reg::r32(reg::kScbHfsr);
-  // MMARVALID (bit 7) / BFARVALID (bit 15) say which address register holds the culprit.
-  if (r.cfsr & (1u << 7)) {
-    r.addr = reg::r32(reg::kScbMmfar);
-  } else if (r.cfsr & (1u << 15)) {
-    r.addr = reg::r32(reg::kScbBfar);
+  r.cfsr = scb.CFSR;
+  r.hfsr = scb.HFSR;
+  // MMARVALID / BFARVALID say which address register holds the culprit.
+  if (r.cfsr & regs::scb::kCfsrMmarValid) {
+    r.addr = scb.MMFAR;
+  } else if (r.cfsr & regs::scb::kCfsrBfarValid) {
+    r.addr = scb.BFAR;
   }
-  r.ipsr = reg::r32(reg::kScbIcsr) & reg::kScbIcsrVectActiveMask;
+  r.ipsr = scb.ICSR & regs::scb::kIcsrVectActiveMask;
   r.file = file;
   r.line = line;
-  r.crc = record_crc(r);
+  seal_fault_record(r);
   g_fault_record = r;
-  system_reset();
+  cortex_m::system_reset();
 }
 
 }  // namespace swarmsat::bsp
@@ -125,6 +104,6 @@ void invariant_failed(const char* file, int line) {
 
 // An abstract vtable slot was called. Ours instead of libsupc++'s, which
 // would pull in std::terminate and abort.
-extern "C" [[noreturn]] void __cxa_pure_virtual() {
+extern "C" [[noreturn]] void __cxa_pure_virtual() {  // NOLINT(bugprone-reserved-identifier): the C++ ABI's name
   swarmsat::bsp::fault_reset(swarmsat::bsp::FaultKind::pure_virtual, nullptr, nullptr, 0);
 }

@@ -1,4 +1,6 @@
-// Flight image entry: compose the PyCubed board, hand it to the App, run.
+// Flight image entry: compose the PyCubed board (its constructor brings the
+// clocks up to 120 MHz first, then starts the drivers), hand it to the App,
+// run.
 #include "bsp_samd51/board.hpp"
 #include "firmware/app/app.hpp"
 

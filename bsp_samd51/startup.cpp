@@ -3,11 +3,21 @@
 // handler is a weak alias of Default_Handler, so a driver takes its
 // interrupt just by defining the function; an interrupt nobody handles
 // records itself and resets (fault.cpp).
+//
+// Order: FPU on (naked Reset_Handler, before any compiled code), VTOR,
+// whatever a bootloader left running switched off, .data/.bss, constructors,
+// main. The clocks are brought up by the board, first thing in main
+// (board.cpp): the C++ start-up runs on the 48 MHz reset clock.
+#include <cstddef>
 #include <cstdint>
 
-#include "bsp_samd51/fault.hpp"
-#include "bsp_samd51/regs.hpp"
+#include "bsp_samd51/cortex_m.hpp"
+#include "bsp_samd51/regs/mmio.hpp"
+#include "bsp_samd51/regs/nvic.hpp"
+#include "bsp_samd51/regs/scb.hpp"
+#include "bsp_samd51/regs/systick.hpp"
 
+// NOLINTBEGIN(bugprone-reserved-identifier): names the linker script defines
 extern "C" {
 // Linker script symbols (linker/samd51j19a.ld).
 extern uint32_t __stack_top[];
@@ -21,6 +31,7 @@ extern InitFn __preinit_array_start[];
 extern InitFn __preinit_array_end[];
 extern InitFn __init_array_start[];
 extern InitFn __init_array_end[];
+// NOLINTEND(bugprone-reserved-identifier)
 
 void Reset_Handler();
 void Default_Handler();
@@ -96,7 +107,7 @@ constexpr unsigned kPeripheralVectors = 137;  // PERIPH_COUNT_IRQn
 
 }  // namespace
 
-#define SWARMSAT_VECTOR(name) {.handler = name},
+#define SWARMSAT_VECTOR(name) {.handler = (name)},
 #define SWARMSAT_RESERVED_IRQ() {.handler = Default_Handler},
 
 // Placed first in flash by the linker script (KEEP(*(.vectors))).
@@ -127,25 +138,44 @@ static_assert(sizeof(swarmsat_vectors) == (kCoreVectors + kPeripheralVectors) * 
 // constructors. Plain C++; Reset_Handler below calls it and then main.
 extern "C" [[gnu::used]] void swarmsat_startup() {
   using namespace swarmsat::bsp;
-  // A bootloader may have left VTOR at its own table.
-  reg::r32(reg::kScbVtor) = reinterpret_cast<uintptr_t>(swarmsat_vectors);
+  regs::Scb& scb = block_at<regs::Scb>(regs::kScbBase);
+  // A bootloader may have left VTOR at its own table...
+  scb.VTOR = reinterpret_cast<uintptr_t>(swarmsat_vectors);
+  // ...and its SysTick and peripheral interrupts running (the UF2 bootloader
+  // uses SysTick and USB): none of them has a handler here.
+  block_at<regs::SysTick>(regs::kSysTickBase).CSR = 0;
+  scb.ICSR = regs::scb::kIcsrPendStClr;
+  regs::Nvic& nvic = block_at<regs::Nvic>(regs::kNvicBase);
+  for (uint32_t i = 0; i < 8; ++i) {
+    nvic.ICER[i] = 0xFFFFFFFFu;
+    nvic.ICPR[i] = 0xFFFFFFFFu;
+  }
   // Separate MemManage/BusFault/UsageFault handlers, so the record says which.
-  reg::r32(reg::kScbShcsr) = reg::r32(reg::kScbShcsr) | reg::kScbShcsrFaultsEnable;
+  scb.SHCSR = scb.SHCSR | regs::scb::kShcsrMemFaultEna | regs::scb::kShcsrBusFaultEna |
+              regs::scb::kShcsrUsgFaultEna;
 
-  // Bounded by the linker's symbols; words, as the script aligns both ends to 4.
-  // GCC may turn these loops into memcpy/memset calls: newlib's use no
-  // static data, so that is safe before .data and .bss exist.
-  const uint32_t* src = __data_load;
-  for (uint32_t* dst = __data_start; dst < __data_end; ++dst, ++src) *dst = *src;
-  for (uint32_t* dst = __bss_start; dst < __bss_end; ++dst) *dst = 0;
-  reg::dsb();
+  // Bounded by the linker's symbols, as counts (the symbols are distinct
+  // objects to the compiler, so their pointers are not compared); words, as
+  // the script aligns both ends to 4. GCC may turn these loops into
+  // memcpy/memset calls: newlib's use no static data, so that is safe
+  // before .data and .bss exist.
+  const size_t data_words = (reinterpret_cast<uintptr_t>(__data_end) - reinterpret_cast<uintptr_t>(__data_start)) / 4;
+  const size_t bss_words = (reinterpret_cast<uintptr_t>(__bss_end) - reinterpret_cast<uintptr_t>(__bss_start)) / 4;
+  for (size_t i = 0; i < data_words; ++i) __data_start[i] = __data_load[i];
+  for (size_t i = 0; i < bss_words; ++i) __bss_start[i] = 0;
+  cortex_m::dsb();
 
-  for (InitFn* f = __preinit_array_start; f < __preinit_array_end; ++f) (*f)();
-  for (InitFn* f = __init_array_start; f < __init_array_end; ++f) (*f)();
+  const auto count = [](InitFn* begin, InitFn* end) {
+    return (reinterpret_cast<uintptr_t>(end) - reinterpret_cast<uintptr_t>(begin)) / sizeof(InitFn);
+  };
+  const size_t preinit = count(__preinit_array_start, __preinit_array_end);
+  for (size_t i = 0; i < preinit; ++i) __preinit_array_start[i]();
+  const size_t init = count(__init_array_start, __init_array_end);
+  for (size_t i = 0; i < init; ++i) __init_array_start[i]();
 }
 
 // main() never returns on the board; if it does, reset.
-extern "C" [[noreturn, gnu::used]] void swarmsat_main_returned() { swarmsat::bsp::system_reset(); }
+extern "C" [[noreturn, gnu::used]] void swarmsat_main_returned() { swarmsat::bsp::cortex_m::system_reset(); }
 
 // Naked: the FPU must be enabled (CPACR CP10/CP11 full access, then DSB/ISB)
 // before any compiled code runs, since the compiler may use FP registers

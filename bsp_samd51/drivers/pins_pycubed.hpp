@@ -1,0 +1,104 @@
+// The PyCubed v05 mainboard as constexpr data (hardware-facts §7.1, from the
+// PyCubed/CircuitPython board files; mux letters and pads from CircuitPython's
+// SAMD51 pin table). v04 differences are noted where they exist. Items marked
+// UNVERIFIED are not confirmed by a schematic read or a board test.
+#pragma once
+#include <cstdint>
+
+#include "bsp_samd51/drivers/port_gpio.hpp"
+#include "bsp_samd51/drivers/sercom_i2c.hpp"
+#include "bsp_samd51/drivers/sercom_spi.hpp"
+#include "bsp_samd51/drivers/sercom_usart.hpp"
+#include "bsp_samd51/regs/adc.hpp"
+#include "bsp_samd51/regs/sercom.hpp"
+
+namespace swarmsat::bsp::pycubed {
+
+// --- SPI bus: both radios and the SD card share SERCOM2 (same on v02/v04/v05).
+// PA12 MOSI = PAD0, PA13 SCK = PAD1, PA14 MISO = PAD2, mux C: DOPO 0, DIPO 2.
+// There is no separate flash SPI bus: the W25Q80DV data flash sits on the
+// QSPI peripheral (PA08-PA11, PB10, PB11), not on a SERCOM.
+inline constexpr regs::SercomInstance kSpiSercom = regs::kSercom2;
+inline constexpr SpiPins kSpiPins{pa(12), pa(13), pa(14), PortFunction::c, 0, 2};
+inline constexpr PinId kSdCs = pa(27);  // PyCubed brings the SD card up first, at 4 MHz
+
+// --- Radio 1 (RFM9x / SX1276 UHF): same pins on v04 and v05.
+inline constexpr PinId kRadio1Cs = pb(30);
+inline constexpr PinId kRadio1Reset = pb(0);
+inline constexpr PinId kRadio1Dio0 = pb(5);  // EXTINT5
+inline constexpr uint8_t kRadio1Dio0Extint = 5;
+inline constexpr PinId kRadio1Dio4 = pb(4);  // EXTINT4 (v02: not wired)
+inline constexpr uint8_t kRadio1Dio4Extint = 4;
+
+// --- Radio 2: CS PB09, RST PB14 on v04 and v05. The pins PB06/PB07 are named
+// for an SX1280-style radio on v04 (RF2_IO1 = DIO1, RF2_BSY = BUSY) and for an
+// RFM9x on v05 (RF2_IO0, RF2_IO4). V-R3x flew an SX1280 in a slot of this
+// kind; that it is this slot is UNVERIFIED (hardware-facts §7.2, circumstantial).
+inline constexpr PinId kRadio2Cs = pb(9);
+inline constexpr PinId kRadio2Reset = pb(14);
+inline constexpr PinId kRadio2Dio1 = pb(6);  // EXTINT6; v05 name RF2_IO0
+inline constexpr uint8_t kRadio2Dio1Extint = 6;
+inline constexpr PinId kRadio2Busy = pb(7);  // EXTINT7; v05 name RF2_IO4 (no BUSY on an RFM9x)
+inline constexpr uint8_t kRadio2BusyExtint = 7;
+inline constexpr PinId kEnableRf = pa(4);  // v05 EN_RF, drive high; v04: free ADC input AIN4
+
+// --- I2C: SERCOM4, PB12 SDA = PAD0, PB13 SCL = PAD1, mux C (v02/v04/v05).
+// Devices: BMX160 0x68, BQ25883 charger 0x6B, ADM1176 power monitor 0x4A.
+// Pull-up values and so the SCL rise time are UNVERIFIED (100 ns assumed).
+inline constexpr regs::SercomInstance kI2cSercom = regs::kSercom4;
+inline constexpr I2cPins kI2cPins{pb(12), pb(13), PortFunction::c};
+inline constexpr uint32_t kI2cRiseNs = 100;
+// v05 only: a second I2C (SDA2 PA17, SCL2 PA16) or UART2 (TX2 PA17, RX2 PA16)
+// on SERCOM3, mux D. UNVERIFIED which of the two the board intends.
+inline constexpr regs::SercomInstance kI2c2Sercom = regs::kSercom3;
+inline constexpr I2cPins kI2c2Pins{pa(17), pa(16), PortFunction::d};
+
+// --- GPS UART (SkyTraq S1216 at 9600 baud): SERCOM5, PB02 TX = PAD0
+// (TXPO 0), PB03 RX = PAD1 (RXPO 1), mux D (v02/v04/v05).
+inline constexpr regs::SercomInstance kGpsSercom = regs::kSercom5;
+inline constexpr UsartPins kGpsPins{pb(2), pb(3), PortFunction::d, 0, 1};
+inline constexpr uint32_t kGpsBaud = 9600;
+inline constexpr PinId kGpsEnable = pb(1);  // high = GPS powered
+
+// --- Analog inputs (ADC0).
+// Battery: 316k over 110k, V_bat = V_pin * 426 / 110 with the 3.3 V VDDANA
+// reference (PyCubed software); Board::battery_divider_milli = 3873.
+inline constexpr regs::AdcInstance kBatteryAdc = regs::kAdc0;
+inline constexpr PinId kBattery = pa(6);
+inline constexpr uint8_t kBatteryAin = 6;
+inline constexpr uint32_t kBatteryDividerTopOhm = 316000;
+inline constexpr uint32_t kBatteryDividerBottomOhm = 110000;
+// Battery volts per pin volt, x1000, rounded: 426/110 = 3.8727 -> 3873.
+inline constexpr uint32_t kBatteryDividerMilli =
+    ((kBatteryDividerTopOhm + kBatteryDividerBottomOhm) * 1000u + kBatteryDividerBottomOhm / 2) /
+    kBatteryDividerBottomOhm;
+static_assert(kBatteryDividerMilli == 3873);
+inline constexpr PinId kChargeCurrent = pa(7);  // L1PROG: I[mA] = V * 988 / 6040 * 1000
+inline constexpr uint8_t kChargeCurrentAin = 7;
+inline constexpr PinId kSpareAnalog = pa(5);  // AIN5, free (dosimeter candidate, UNVERIFIED)
+inline constexpr uint8_t kSpareAnalogAin = 5;
+inline constexpr PinId kChargerStatus = pb(8);  // CHRG, input
+
+// --- Burn wires (deployment). v04 and v05: relay A high, wait 0.5 s, then
+// PWM on BURN1/BURN2 for the burn time. v02 had five burn lines and a
+// different relay pin (RELAY_A PA17). The PWM duty the heaters need is
+// UNVERIFIED; a plain on/off drive of BURN1 is the conservative use.
+inline constexpr PinId kBurnRelayA = pb(15);
+inline constexpr PinId kBurn1 = pb(31);
+inline constexpr PinId kBurn2 = pa(15);
+
+// --- External watchdog WDI: PA23 on v02/v04/v05. It must keep toggling;
+// CircuitPython drives a 2 Hz PWM. The watchdog's timeout and window are
+// UNVERIFIED (no datasheet value found): toggle at least every 500 ms.
+inline constexpr PinId kWatchdogWdi = pa(23);
+
+// --- Status light: PA21 is a NeoPixel (one GRB WS2812-type pixel) on v04 and
+// v05, not a plain LED: it needs the 800 kHz one-wire protocol. v02 had a
+// plain LED on PA21; v04 also names a status LED on PA16 (UNVERIFIED on v05,
+// where PA16 is SCL2/RX2).
+inline constexpr PinId kNeoPixel = pa(21);
+
+// --- Other v05 lines.
+inline constexpr PinId kVbusReset = pa(18);  // open drain
+
+}  // namespace swarmsat::bsp::pycubed
