@@ -18,7 +18,7 @@
 #             firmware instantiates. Eigen code inlined into a firmware
 #             function stays with that function.
 #   firmware  other sections of libswarmsat_firmware.a objects
-#   bsp       objects of the swarmsat-samd51 target (bsp_samd51/)
+#   bsp       objects of the swarmsat_bsp_samd51 object library (bsp_samd51/)
 #   libc      newlib(-nano) libc/libm/libnosys; libstdc++ (and libsupc++); libgcc
 #   stack     the .stack_reserve
 #   other     linker stubs and anything unrecognised
@@ -186,14 +186,14 @@ endforeach()
 
 function(component_of out file secname)
   if(secname MATCHES "^\\.[a-z_.]*\\._Z(Z|T[VIS])?N[KVR]*5Eigen")
-    if(file MATCHES "libswarmsat_firmware\\.a\\(|swarmsat-samd51\\.dir/")
+    if(file MATCHES "libswarmsat_firmware\\.a\\(|swarmsat_bsp_samd51\\.dir/")
       set(${out} Eigen PARENT_SCOPE)
       return()
     endif()
   endif()
   if(file MATCHES "libswarmsat_firmware\\.a\\(")
     set(c firmware)
-  elseif(file MATCHES "swarmsat-samd51\\.dir/")
+  elseif(file MATCHES "swarmsat_bsp_samd51\\.dir/")
     set(c bsp)
   elseif(file MATCHES "lib(c|c_nano|g|g_nano|m|nosys)\\.a\\(")
     set(c libc)

@@ -70,7 +70,7 @@ class LineWriter {
       truncated_ = true;
     }
   }
-  char buf_[N];
+  char buf_[N] = {};
   size_t len_ = 0;
   bool truncated_ = false;
 };

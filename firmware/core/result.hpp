@@ -16,8 +16,12 @@ class [[nodiscard]] Result {
   static_assert(std::is_trivially_destructible_v<T> || std::is_nothrow_destructible_v<T>);
 
  public:
-  Result(const T& v) : ok_(true) { new (&storage_) T(v); }                // NOLINT
-  Result(T&& v) : ok_(true) { new (&storage_) T(std::move(v)); }          // NOLINT
+  // Implicit on purpose: `return value;` and `return Status::timeout;` both work.
+  // cppcheck-suppress noExplicitConstructor
+  Result(const T& v) : ok_(true) { new (&storage_) T(v); }  // NOLINT
+  // cppcheck-suppress noExplicitConstructor
+  Result(T&& v) : ok_(true) { new (&storage_) T(std::move(v)); }  // NOLINT
+  // cppcheck-suppress noExplicitConstructor
   Result(Status s) : ok_(false), status_(s == Status::ok ? Status::invalid_argument : s) {}  // NOLINT
   Result(const Result& o) : ok_(o.ok_), status_(o.status_) {
     if (ok_) new (&storage_) T(*o.ptr());
@@ -48,7 +52,7 @@ class [[nodiscard]] Result {
     if (ok_) ptr()->~T();
     ok_ = false;
   }
-  alignas(T) unsigned char storage_[sizeof(T)];
+  alignas(T) unsigned char storage_[sizeof(T)] = {};
   bool ok_;
   Status status_ = Status::ok;
 };
