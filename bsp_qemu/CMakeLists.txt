@@ -37,5 +37,5 @@ target_link_options(swarmsat-an386 PRIVATE
 add_custom_command(TARGET swarmsat-an386 POST_BUILD
   COMMAND ${CMAKE_SIZE} $<TARGET_FILE:swarmsat-an386>
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:swarmsat-an386>
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_symbols.cmake
   VERBATIM)

@@ -23,10 +23,12 @@ target_link_libraries(swarmsat_bsp_samd51 PRIVATE swarmsat_firmware)
 swarmsat_freestanding(swarmsat_bsp_samd51)
 
 find_program(SWARMSAT_READELF NAMES arm-none-eabi-readelf REQUIRED)
+find_program(SWARMSAT_NM NAMES arm-none-eabi-nm REQUIRED)
 
 # One flight image linked at `origin`: .elf, .map, size report (which fails
 # the build past a budget and deletes the ELF, so an over-budget image never
-# reaches objcopy or a later incremental build), then .bin.
+# reaches objcopy or a later incremental build), the symbol check (no heap,
+# stdio, assert, atexit or exception machinery), then .bin.
 function(swarmsat_flight_image name origin)
   add_executable(${name} $<TARGET_OBJECTS:swarmsat_bsp_samd51>)
   set_target_properties(${name} PROPERTIES SUFFIX .elf LINK_DEPENDS ${SWARMSAT_SAMD51_LD})
@@ -45,6 +47,8 @@ function(swarmsat_flight_image name origin)
       -DRAM_BUDGET=${SWARMSAT_RAM_BUDGET}
       -DREADELF=${SWARMSAT_READELF}
       -P ${PROJECT_SOURCE_DIR}/cmake/size_report.cmake
+    COMMAND ${CMAKE_COMMAND} -DNM=${SWARMSAT_NM} -DELF=$<TARGET_FILE:${name}>
+      -P ${PROJECT_SOURCE_DIR}/cmake/check_symbols.cmake
     COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:${name}> ${bin}
     BYPRODUCTS ${bin} ${CMAKE_CURRENT_BINARY_DIR}/${name}.size.txt
     COMMENT "${name}: size report against the budget, then .bin"

@@ -20,7 +20,8 @@ set(forbidden
   vfprintf vfiprintf _vfprintf_r _vfiprintf_r puts fputs
   atexit __cxa_atexit __aeabi_atexit __register_exitproc
   __cxa_guard_acquire _Znwj _Znaj _ZdlPv _ZdaPv _ZdlPvj
-  __cxa_throw __cxa_allocate_exception)
+  __cxa_throw __cxa_allocate_exception __cxa_begin_catch __cxa_end_catch __cxa_rethrow
+  __cxa_end_cleanup __gxx_personality_v0 _Unwind_Resume)
 set(found "")
 foreach(sym IN LISTS forbidden)
   if(syms MATCHES "(^|\n)[0-9a-fA-F]* *[A-Za-z] ${sym}(\n|$)")
