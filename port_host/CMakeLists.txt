@@ -13,6 +13,8 @@ find_package(Threads REQUIRED)
 add_library(swarmsat_sim STATIC
   sim/devices/nor_flash.cpp
   sim/devices/storage_device.cpp
+  sim/devices/sx1276_model.cpp
+  sim/rf/lora_airtime.cpp
   sim/event_log.cpp
   sim/scenario.cpp
   sim/simulator.cpp
