@@ -1,0 +1,91 @@
+// Internal to the simulator: the per-node state that its three source files
+// (simulator.cpp: the clock; simulator_launch.cpp: starting and stopping
+// nodes; simulator_wire.cpp: the conversation) share. Not a public header.
+#pragma once
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hal/wire/codec.hpp"
+#include "port_host/sim/devices/device_model.hpp"
+#include "port_host/sim/simulator.hpp"
+
+namespace swarmsat::sim::detail {
+
+inline constexpr uint64_t kNever = ~uint64_t{0};
+
+inline double wall_now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+inline void put_u16(std::vector<uint8_t>& v, uint16_t x) {
+  v.push_back(uint8_t(x));
+  v.push_back(uint8_t(x >> 8));
+}
+inline void put_u32(std::vector<uint8_t>& v, uint32_t x) {
+  for (int i = 0; i < 4; ++i) v.push_back(uint8_t(x >> (8 * i)));
+}
+inline void put_u64(std::vector<uint8_t>& v, uint64_t x) {
+  for (int i = 0; i < 8; ++i) v.push_back(uint8_t(x >> (8 * i)));
+}
+
+}  // namespace swarmsat::sim::detail
+
+namespace swarmsat::sim {
+
+// An operation the simulator answers later in simulated time: a storage
+// program that takes milliseconds, a pin handshake, a register poll.
+struct Simulator::Blocked {
+  uint64_t next_check = detail::kNever;
+  // Called at next_check (and after device events); true once it replied.
+  std::function<bool(uint64_t now)> check;
+};
+
+struct Simulator::Node {
+  size_t index = 0;
+  NodeSpec spec;
+  uint32_t seed = 0;
+  // link
+  int rfd = -1, wfd = -1;
+  pid_t pid = -1;
+  std::thread thread;
+  int thread_rc = -1;
+  std::string fifo_prefix;
+  hal::wire::FrameDecoder decoder;
+  // lockstep state
+  enum class State { running, waiting, blocked, off, finished } state = State::finished;
+  uint64_t power_on_at = detail::kNever;  // while off: when power comes back
+  uint64_t wait_until = 0;
+  uint32_t wait_mask = 0;
+  uint32_t pending = 0;
+  Blocked blocked;
+  uint64_t requests_since_wait = 0;
+  bool shutting_down = false;
+  int bye_code = -1;
+  // The node's own clock: at or ahead of the simulator's lockstep time, never
+  // beyond the horizon it was granted in its last WAKE.
+  uint64_t local_us = 0;
+  uint64_t horizon_us = 0;
+  hal::ResetCause reset_cause = hal::ResetCause::power_on;
+  // devices
+  ConsoleUart console;
+  GpioBank gpio;
+  std::unique_ptr<StorageDevice> nvm;
+  DeviceRegistry devices;  // SPI and I2C models, by bus and chip select / address
+  std::map<uint8_t, uint32_t> adc_mv;
+  std::map<uint8_t, std::vector<uint8_t>> uart_rx;  // bytes waiting for the next WAKE
+  // the node's watchdog
+  bool wdt_started = false;
+  uint64_t wdt_timeout_us = 0, wdt_last_kick = 0;
+  NodeSummary sum;
+
+  explicit Node(std::function<void(const std::string&)> on_line) : console(std::move(on_line)) {}
+};
+
+}  // namespace swarmsat::sim
