@@ -39,6 +39,17 @@ inline void put_u64(std::vector<uint8_t>& v, uint64_t x) {
 
 namespace swarmsat::sim {
 
+// The names the simulator's source files share (this header is theirs alone).
+using hal::Status;
+using hal::wire::FrameView;
+using hal::wire::Reader;
+using hal::wire::Type;
+using detail::kNever;
+using detail::put_u16;
+using detail::put_u32;
+using detail::put_u64;
+using detail::wall_now;
+
 // An operation the simulator answers later in simulated time: a storage
 // program that takes milliseconds, a pin handshake, a register poll.
 struct Simulator::Blocked {

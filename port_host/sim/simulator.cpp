@@ -11,16 +11,6 @@
 
 namespace swarmsat::sim {
 
-using hal::Status;
-using hal::wire::FrameView;
-using hal::wire::Reader;
-using hal::wire::Type;
-using detail::kNever;
-using detail::put_u16;
-using detail::put_u32;
-using detail::put_u64;
-using detail::wall_now;
-
 bool SimSummary::ok() const {
   for (const NodeSummary& n : nodes)
     if (n.exit_code != 0 || n.watchdog_resets || n.runaways || !n.clean_shutdown) return false;

@@ -10,16 +10,6 @@
 
 namespace swarmsat::sim {
 
-using hal::Status;
-using hal::wire::FrameView;
-using hal::wire::Reader;
-using hal::wire::Type;
-using detail::kNever;
-using detail::put_u16;
-using detail::put_u32;
-using detail::put_u64;
-using detail::wall_now;
-
 namespace {
 
 // "key=value" fields of a console line.
