@@ -76,12 +76,14 @@ Status Link::request(Type type, const uint8_t* payload, size_t len, Type expect,
   if (!read_frame(f)) return Status::io_error;
   Reader r(f.payload, f.len);
   const uint64_t now = r.u64();
+  const uint64_t horizon = r.u64();
   if (f.type != expect || r.failed() || now < now_us_) {
     ++stats_.errors;
     broken_ = true;  // the two ends disagree about the conversation; stop
     return Status::io_error;
   }
   now_us_ = now;
+  horizon_us_ = horizon;
   const size_t n = r.remaining() < cap ? r.remaining() : cap;
   for (size_t i = 0; i < n; ++i) out[i] = r.rest()[i];
   if (out_len) *out_len = n;
@@ -90,7 +92,6 @@ Status Link::request(Type type, const uint8_t* payload, size_t len, Type expect,
 
 void Link::handle_wake(Reader& r) {
   pending_ |= r.u32();
-  horizon_us_ = r.u64();
   while (r.remaining() > 0 && !r.failed()) {
     const auto rec = static_cast<WakeRecord>(r.u8());
     if (rec != WakeRecord::uart_rx) {
@@ -136,12 +137,14 @@ EventMask Link::wait(uint64_t until_us, EventMask mask) {
   if (!flush() || !read_frame(f)) return kEventShutdown;
   Reader r(f.payload, f.len);
   const uint64_t now = r.u64();
+  const uint64_t horizon = r.u64();
   if (f.type != Type::wake || r.failed() || now < now_us_) {
     ++stats_.errors;
     broken_ = true;
     return kEventShutdown;
   }
   now_us_ = now;
+  horizon_us_ = horizon;
   handle_wake(r);
   const EventMask fired = pending_ & mask;
   pending_ &= ~fired;

@@ -62,9 +62,11 @@ class Link {
                  size_t cap, size_t* out_len);
   // WAIT(until, mask); returns the events the WAKE reported (shutdown when the
   // link is broken) and hands UART data to the registered sinks. A wait that
-  // ends before the horizon of the last WAKE needs no round trip: nothing
+  // ends before the horizon of the last reply needs no round trip: nothing
   // outside the node can happen to it before then, so its clock simply moves
   // (and an `advance` frame tells the simulator when later frames happened).
+  // Every reply carries the horizon anew: a request that starts something
+  // (a radio transmission) may bring it closer.
   EventMask wait(uint64_t until_us, EventMask mask);
   bool flush();
 

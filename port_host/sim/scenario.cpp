@@ -94,9 +94,17 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
         spec.config[it.key()] = config_value(it.value(), origin, where + ".config." + it.key());
       }
     }
+    if (n.contains("devices")) {
+      if (!n.at("devices").is_array()) fail(origin, where + ".devices must be an array");
+      for (const json& d : n.at("devices")) {
+        const std::string dev = d.get<std::string>();
+        if (dev != "sx1276") fail(origin, where + ".devices: unknown device '" + dev + "'");
+        spec.devices.push_back(dev);
+      }
+    }
     for (auto it = n.begin(); it != n.end(); ++it) {
-      static const std::set<std::string> node_keys = {"name", "kind", "elf", "battery_v",
-                                                      "config"};
+      static const std::set<std::string> node_keys = {"name",   "kind",   "elf", "battery_v",
+                                                      "config", "devices"};
       if (!node_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
     }
     s.nodes.push_back(std::move(spec));

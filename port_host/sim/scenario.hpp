@@ -14,6 +14,7 @@ struct NodeSpec {
   std::string elf;            // qemu: the image (default: --qemu-elf)
   std::map<std::string, std::string> config;  // passed to the node in HELLO_ACK
   double battery_v = 7.6;     // fixed for now; the power model arrives later
+  std::vector<std::string> devices;  // models on the node's buses: "sx1276"
 };
 
 // Something done to a node at a time: power removed (and restored after

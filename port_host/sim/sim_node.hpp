@@ -13,6 +13,7 @@
 
 #include "hal/wire/codec.hpp"
 #include "port_host/sim/devices/device_model.hpp"
+#include "port_host/sim/devices/sx1276_model.hpp"
 #include "port_host/sim/simulator.hpp"
 
 namespace swarmsat::sim::detail {
@@ -89,6 +90,7 @@ struct Simulator::Node {
   GpioBank gpio;
   std::unique_ptr<StorageDevice> nvm;
   DeviceRegistry devices;  // SPI and I2C models, by bus and chip select / address
+  Sx1276Model* uhf = nullptr;  // owned by `devices` when the scenario gives one
   std::map<uint8_t, uint32_t> adc_mv;
   std::map<uint8_t, std::vector<uint8_t>> uart_rx;  // bytes waiting for the next WAKE
   // the node's watchdog

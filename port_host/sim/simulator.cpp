@@ -1,5 +1,7 @@
 #include "port_host/sim/simulator.hpp"
 
+#include "port_host/host_board_map.hpp"
+
 #include <signal.h>
 
 #include <algorithm>
@@ -40,6 +42,8 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
     n->adc_mv[0] = static_cast<uint32_t>(n->spec.battery_v * 1000.0 * 110.0 / 426.0 + 0.5);
     n->sum.name = n->spec.name;
     n->sum.kind = n->spec.kind;
+    for (const std::string& dev : n->spec.devices)
+      if (dev == "sx1276") attach_uhf_radio(*n);
     nodes_.push_back(std::move(n));
   }
 }
@@ -48,19 +52,40 @@ Simulator::~Simulator() {
   for (auto& n : nodes_) stop(*n);
 }
 
+void Simulator::attach_uhf_radio(Node& n) {
+  namespace hb = host_board;
+  auto model = std::make_unique<Sx1276Model>();
+  n.uhf = model.get();
+  Node* raw = &n;
+  // DIO0 is an input of the node: its edges raise the node's event bits.
+  model->set_dio0_listener([raw](uint64_t, bool level) {
+    raw->pending |= raw->gpio.drive_input(hb::kUhfDio0Pin, level);
+  });
+  model->set_tx_listener([this, raw](const Sx1276Model::TxFrame& f) {
+    log(*raw, "radio", "tx uhf freq_hz=" + std::to_string(f.frequency_hz) +
+                           " bytes=" + std::to_string(f.payload.size()) +
+                           " toa_us=" + std::to_string(f.end_us - f.start_us));
+  });
+  n.gpio.on_write(hb::kUhfResetPin, [raw](bool level) { raw->uhf->set_reset_line(raw->local_us, level); });
+  n.devices.add_timed(*model);
+  n.devices.attach_spi(hb::kRadioSpiBus, hb::kUhfCs, std::move(model));
+}
+
 uint64_t Simulator::horizon(const Node& n) const {
   // Nothing outside a node can reach it yet (no shared devices such as a
-  // radio channel exist), so a node may run ahead up to a quantum, bounded
-  // only to keep the log buffer small and progress visible. Device models
-  // with their own future events for the node must bound this too.
+  // radio channel exist), so a node may run ahead of the common clock up to
+  // a quantum (which keeps the log buffer small and progress visible), but
+  // never past a fault for it or its own devices' next event (a transmission
+  // ending): those it must meet in lockstep.
   if (n.shutting_down) return n.local_us;
-  uint64_t h = std::min(end_us_, n.local_us + opt_.quantum_us);
+  uint64_t h = std::min(end_us_, now_us_ + opt_.quantum_us);
   for (size_t i = next_fault_; i < scenario_.faults.size(); ++i)
     if (scenario_.faults[i].node == n.spec.name) {
-      h = std::min(h, std::max(n.local_us, fault_us(scenario_.faults[i])));
+      h = std::min(h, fault_us(scenario_.faults[i]));
       break;
     }
-  return h;
+  h = std::min(h, n.devices.next_event_us());
+  return std::max(h, n.local_us);
 }
 
 void Simulator::log(const Node& n, const std::string& kind, const std::string& text) {
@@ -101,6 +126,8 @@ uint64_t Simulator::next_time() const {
     if (n.state == Node::State::waiting)
       t = std::min(t, (n.pending & n.wait_mask) ? now_us_ : n.wait_until);
     if (n.state == Node::State::blocked) t = std::min(t, n.blocked.next_check);
+    if (n.state == Node::State::waiting || n.state == Node::State::blocked)
+      t = std::min(t, n.devices.next_event_us());
     if (n.state == Node::State::off) t = std::min(t, n.power_on_at);
     if (n.state == Node::State::waiting && n.wdt_started)
       t = std::min(t, n.wdt_last_kick + n.wdt_timeout_us + 1);
@@ -138,6 +165,10 @@ const SimSummary& Simulator::run() {
     std::vector<Node*> woken;
     for (auto& np : nodes_) {
       Node& n = *np;
+      // The node's own devices reach this instant first: a radio's TxDone
+      // raises DIO0, whose edge may be what the node waits for.
+      if (n.state == Node::State::waiting || n.state == Node::State::blocked)
+        n.devices.advance_to(now_us_);
       if (n.state == Node::State::waiting && n.wdt_started &&
           now_us_ > n.wdt_last_kick + n.wdt_timeout_us) {
         ++n.sum.watchdog_resets;

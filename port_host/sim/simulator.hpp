@@ -97,6 +97,7 @@ class Simulator {
   void log(const Node& n, const std::string& kind, const std::string& text);
   uint64_t next_time() const;
   uint64_t horizon(const Node& n) const;
+  void attach_uhf_radio(Node& n);
   static uint64_t fault_us(const Fault& f);
   void apply_faults();
   void progress(bool final);

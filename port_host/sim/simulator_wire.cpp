@@ -39,7 +39,11 @@ uint64_t to_u64(const std::string& s) {
 void Simulator::send(Node& n, Type type, const std::vector<uint8_t>& body) {
   std::vector<uint8_t> payload;
   payload.reserve(8 + body.size());
+  // The horizon is re-granted on every reply: the node's own devices may
+  // have brought it closer (a transmission it just started ends at a known time).
+  n.horizon_us = horizon(n);
   put_u64(payload, n.local_us);
+  put_u64(payload, n.horizon_us);
   payload.insert(payload.end(), body.begin(), body.end());
   uint8_t frame[hal::wire::kMaxFrame];
   const size_t len = hal::wire::encode_frame(type, payload.data(), payload.size(), frame,
@@ -66,7 +70,6 @@ void Simulator::send_wake(Node& n, uint32_t fired) {
   n.pending = 0;
   n.local_us = std::max(n.local_us, now_us_);
   n.horizon_us = horizon(n);
-  put_u64(body, n.horizon_us);
   for (auto& [port, bytes] : n.uart_rx) {
     size_t off = 0;
     while (off < bytes.size() && body.size() + 4 + 64 < hal::wire::kMaxPayload - 8) {
@@ -160,6 +163,7 @@ void Simulator::serve(Node& n) {
 void Simulator::handle(Node& n, const FrameView& f) {
   Reader r(f.payload, f.len);
   ++n.sum.requests;
+  n.devices.advance_to(n.local_us);  // a model's state as of the node's time
   auto reply_status = [&](Type t, Status s) {
     send(n, t, std::vector<uint8_t>{static_cast<uint8_t>(s)});
   };

@@ -4,3 +4,4 @@
 # tests/unit/CMakeLists.txt after swarmsat_unit_test() is defined.
 swarmsat_unit_test(test_lora_airtime LIBS swarmsat_firmware swarmsat_sim)
 swarmsat_unit_test(test_sx1276 LIBS swarmsat_firmware swarmsat_sim)
+swarmsat_unit_test(test_sim_radio LIBS swarmsat_firmware swarmsat_sim swarmsat_node)

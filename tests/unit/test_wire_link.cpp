@@ -95,21 +95,21 @@ class FakeSim final : public hal::wire::ByteStream {
     return n;  // 0 = end of stream
   }
 
-  // Queues the answer to the next request: u64 now, then `body`.
-  void reply(Type t, uint64_t now, const Bytes& body = {}) {
+  // Queues the answer to the next request: u64 now, u64 horizon, then `body`.
+  void reply(Type t, uint64_t now, const Bytes& body = {}, uint64_t horizon = 0) {
     Bytes payload;
     put_u64(payload, now);
+    put_u64(payload, horizon);
     payload.insert(payload.end(), body.begin(), body.end());
     replies_.push_back(frame_bytes(t, payload));
   }
   void reply_raw(const Bytes& frame) { replies_.push_back(frame); }
-  // WAKE: u32 fired, u64 horizon (hal/wire/link.cpp, simulator.cpp), records.
+  // WAKE: (now, horizon) like every reply, then u32 fired and records.
   void wake(uint64_t now, uint32_t fired, const Bytes& records = {}, uint64_t horizon = 0) {
     Bytes body;
     put_u32(body, fired);
-    put_u64(body, horizon);
     body.insert(body.end(), records.begin(), records.end());
-    reply(Type::wake, now, body);
+    reply(Type::wake, now, body, horizon);
   }
   void hello_ack(uint16_t version, uint16_t index, hal::ResetCause cause, uint32_t seed,
                  const std::string& config) {
@@ -495,7 +495,8 @@ TEST(WireLinkDeathTest, HelloWithAShortAckFailsCleanly) {
           FakeSim sim;
           Link link(sim);
           Bytes payload;
-          put_u64(payload, 0);
+          put_u64(payload, 0);  // now
+          put_u64(payload, 0);  // horizon
           for (size_t i = 0; i < body_len; ++i) payload.push_back(i == 0 ? 0x01 : 0x00);
           sim.reply_raw(frame_bytes(Type::hello_ack, payload));
           HelloAck ack;

@@ -3,10 +3,12 @@
 // its chip select or its I2C address, at the node's simulated time.
 #pragma once
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <utility>
+#include <vector>
 
 #include "hal/status.hpp"
 
@@ -27,8 +29,31 @@ class I2cModel {
                                size_t rlen) = 0;
 };
 
+// A model with events of its own in simulated time (a radio's TxDone). The
+// simulator advances it to each event and never lets its node run past one.
+class TimedModel {
+ public:
+  static constexpr uint64_t kNoEvent = ~uint64_t{0};
+  virtual ~TimedModel() = default;
+  virtual uint64_t next_event_us() const = 0;
+  // Processes every event due at or before now_us, in time order.
+  virtual void advance_to(uint64_t now_us) = 0;
+};
+
 class DeviceRegistry {
  public:
+  // The registry does not own timed models; they are the SPI/I2C models
+  // attached here (or owned next to them by the node).
+  void add_timed(TimedModel& m) { timed_.push_back(&m); }
+  uint64_t next_event_us() const {
+    uint64_t t = TimedModel::kNoEvent;
+    for (const TimedModel* m : timed_) t = std::min(t, m->next_event_us());
+    return t;
+  }
+  void advance_to(uint64_t now_us) {
+    for (TimedModel* m : timed_) m->advance_to(now_us);
+  }
+
   void attach_spi(uint8_t bus, uint8_t cs, std::unique_ptr<SpiModel> m) {
     spi_[{bus, cs}] = std::move(m);
   }
@@ -47,6 +72,7 @@ class DeviceRegistry {
  private:
   std::map<std::pair<uint8_t, uint8_t>, std::unique_ptr<SpiModel>> spi_;
   std::map<std::pair<uint8_t, uint8_t>, std::unique_ptr<I2cModel>> i2c_;
+  std::vector<TimedModel*> timed_;
 };
 
 }  // namespace swarmsat::sim

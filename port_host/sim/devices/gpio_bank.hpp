@@ -3,6 +3,7 @@
 // them raise the node's event bits.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <map>
 
 namespace swarmsat::sim {
@@ -29,7 +30,11 @@ class GpioBank {
     Pin& p = pins_[pin];
     p.level = level;
     ++p.writes;
+    auto hook = write_hooks_.find(pin);
+    if (hook != write_hooks_.end()) hook->second(level);
   }
+  // A model that listens to one of the node's outputs (a chip's reset line).
+  void on_write(uint16_t pin, std::function<void(bool)> fn) { write_hooks_[pin] = std::move(fn); }
   bool read(uint16_t pin) const {
     auto it = pins_.find(pin);
     return it != pins_.end() && it->second.level;
@@ -50,6 +55,7 @@ class GpioBank {
 
  private:
   std::map<uint16_t, Pin> pins_;
+  std::map<uint16_t, std::function<void(bool)>> write_hooks_;
 };
 
 }  // namespace swarmsat::sim

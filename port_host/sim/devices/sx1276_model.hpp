@@ -28,9 +28,8 @@
 
 namespace swarmsat::sim {
 
-class Sx1276Model final : public SpiModel {
+class Sx1276Model final : public SpiModel, public TimedModel {
  public:
-  static constexpr uint64_t kNoEvent = std::numeric_limits<uint64_t>::max();
   enum class Mode : uint8_t { sleep, standby, fstx, tx, fsrx, rx_continuous, rx_single, cad };
 
   // A transmission as the RF channel needs it.
@@ -49,9 +48,9 @@ class Sx1276Model final : public SpiModel {
   void transfer(uint64_t now_us, const uint8_t* tx, uint8_t* rx, size_t len) override;
 
   // Time of the next internal event (TxDone, RxTimeout), kNoEvent if none.
-  uint64_t next_event_us() const;
+  uint64_t next_event_us() const override;
   // Processes every event due at or before now_us, in time order.
-  void advance_to(uint64_t now_us);
+  void advance_to(uint64_t now_us) override;
 
   bool dio0() const { return dio0_; }
   // Called with the event time whenever DIO0 changes.

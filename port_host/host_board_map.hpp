@@ -1,0 +1,25 @@
+// The host board: which wire bus, chip select and pin ids stand for which
+// device. Shared by the node's composition (port_host/node) and the
+// simulator's models (port_host/sim), as a board's schematic is shared by its
+// firmware and its hardware. Includes nothing of the project.
+#pragma once
+#include <cstdint>
+
+namespace swarmsat::host_board {
+
+// Console UART and internal NVM.
+inline constexpr uint8_t kConsoleUart = 0;
+inline constexpr uint8_t kNvmStorage = 0;
+inline constexpr uint8_t kBatteryAdc = 0;
+
+// UHF radio (SX1276) on SPI bus 0, chip select 0.
+inline constexpr uint8_t kRadioSpiBus = 0;
+inline constexpr uint8_t kUhfCs = 0;
+inline constexpr uint16_t kUhfResetPin = 0x0100;
+inline constexpr uint16_t kUhfDio0Pin = 0x0101;
+
+// Event bits the host board assigns (hal::EventMask).
+inline constexpr uint32_t kEventConsoleRx = 1u << 0;
+inline constexpr uint32_t kEventUhfDio0 = 1u << 1;
+
+}  // namespace swarmsat::host_board

@@ -1,0 +1,229 @@
+#include "port_host/sim/rf/channel.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "port_host/sim/rf/link_budget.hpp"
+#include "port_host/sim/rf/lora_phy.hpp"
+
+namespace swarmsat::sim::rf {
+namespace {
+
+uint64_t splitmix64(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+bool same_carrier(double a, double b) { return std::abs(a - b) <= RfChannel::kSameCarrierHz; }
+
+uint64_t delay_us(double distance_m) {
+  return static_cast<uint64_t>(std::llround(propagation_delay_s(distance_m) * 1e6));
+}
+
+}  // namespace
+
+RfChannel::RfChannel(uint64_t seed, PositionFn position, PathFn path)
+    : seed_(seed), position_(std::move(position)), path_(std::move(path)) {}
+
+RfChannel::Node& RfChannel::node(NodeId id) { return nodes_[id]; }
+
+void RfChannel::set_front_end(NodeId id, const RadioFrontEnd& fe) { node(id).fe = fe; }
+
+const RadioFrontEnd& RfChannel::front_end(NodeId id) { return node(id).fe; }
+
+uint64_t RfChannel::min_lookahead_us() {
+  LoraAirParams p;
+  p.spreading_factor = 6;
+  p.bandwidth_hz = 500e3;
+  p.coding_rate = 1;
+  p.preamble_symbols = 6;
+  p.implicit_header = true;
+  p.crc_on = false;
+  p.low_data_rate = false;
+  return lora_time_on_air_us(p, 1);  // + 0 µs of propagation
+}
+
+uint64_t RfChannel::start_tx(NodeId id, uint64_t start_us, double frequency_hz, const LoraAirParams& air,
+                             double power_dbm, std::vector<uint8_t> payload, uint8_t sync_word) {
+  Node& n = node(id);
+  // The modem leaves RX to transmit.
+  if (!n.rx_history.empty() && n.rx_history.back().listening) {
+    RxState off = n.rx_history.back();
+    off.listening = false;
+    off.since_us = start_us;
+    set_rx(id, off.frequency_hz, off.sf, off.bw_hz, false, start_us);
+  }
+  const uint64_t tx_id = next_tx_id_++;
+  Tx tx;
+  tx.packet.tx_node = id;
+  tx.packet.tx_seq = n.tx_seq++;
+  tx.packet.start_us = start_us;
+  tx.packet.end_us = start_us + lora_time_on_air_us(air, payload.size());
+  tx.packet.frequency_hz = frequency_hz;
+  tx.packet.air = air;
+  tx.packet.sync_word = sync_word;
+  tx.packet.power_dbm = power_dbm;
+  tx.packet.payload = std::move(payload);
+  n.tx_windows.emplace_back(start_us, tx.packet.end_us);
+  ++tx_count_;
+
+  const orbit::Vec3 p_tx = position_(id, start_us);
+  uint64_t max_delay = 0;
+  for (const auto& [rx_id, rx_node] : nodes_) {
+    (void)rx_node;
+    if (rx_id == id) continue;
+    const double d = orbit::norm(position_(rx_id, start_us) - p_tx);
+    const uint64_t dl = delay_us(d);
+    max_delay = std::max(max_delay, dl);
+    pending_.push_back({tx.packet.end_us + dl, start_us + dl, tx_id, rx_id, d});
+  }
+  tx.retire_us = tx.packet.end_us + max_delay + 1;
+  const uint64_t end = tx.packet.end_us;
+  txs_.emplace(tx_id, std::move(tx));
+  return end;
+}
+
+void RfChannel::set_rx(NodeId id, double frequency_hz, int sf, double bw_hz, bool listening, uint64_t now_us) {
+  Node& n = node(id);
+  RxState s{now_us, listening, frequency_hz, sf, bw_hz};
+  auto it = std::upper_bound(n.rx_history.begin(), n.rx_history.end(), now_us,
+                             [](uint64_t t, const RxState& r) { return t < r.since_us; });
+  if (it != n.rx_history.begin()) {
+    const RxState& prev = *(it - 1);
+    const bool same = prev.listening == listening &&
+                      (!listening || (prev.frequency_hz == frequency_hz && prev.sf == sf && prev.bw_hz == bw_hz));
+    if (same && it == n.rx_history.end()) return;  // no change
+  }
+  n.rx_history.insert(it, s);
+}
+
+bool RfChannel::listening_throughout(const Node& n, uint64_t from, uint64_t to, const RfPacket& p) const {
+  auto matches = [&](const RxState& r) {
+    return r.listening && same_carrier(r.frequency_hz, p.frequency_hz) && r.sf == p.air.spreading_factor &&
+           std::abs(r.bw_hz - p.air.bandwidth_hz) <= 1.0;
+  };
+  const RxState* at_from = nullptr;
+  for (const RxState& r : n.rx_history) {
+    if (r.since_us <= from) {
+      at_from = &r;
+    } else if (r.since_us < to) {
+      if (!matches(r)) return false;
+    } else {
+      break;
+    }
+  }
+  return at_from != nullptr && matches(*at_from);
+}
+
+bool RfChannel::transmitting_during(const Node& n, uint64_t from, uint64_t to) {
+  for (const auto& [s, e] : n.tx_windows) {
+    if (s <= to && e >= from) return true;
+  }
+  return false;
+}
+
+double RfChannel::rx_power_dbm(const RfPacket& p, NodeId rx, double distance_m) {
+  const RadioFrontEnd& t = node(p.tx_node).fe;
+  const RadioFrontEnd& r = node(rx).fe;
+  LinkEnds ends{p.power_dbm, t.antenna_gain_dbi, t.cable_loss_db, r.antenna_gain_dbi, r.cable_loss_db};
+  return received_power_dbm(ends, distance_m, p.frequency_hz);
+}
+
+double RfChannel::uniform(const RfPacket& p, NodeId rx) const {
+  uint64_t h = splitmix64(seed_);
+  h = splitmix64(h ^ p.tx_node);
+  h = splitmix64(h ^ p.tx_seq);
+  h = splitmix64(h ^ (static_cast<uint64_t>(rx) << 1));
+  return static_cast<double>(h >> 11) * 0x1.0p-53;
+}
+
+uint64_t RfChannel::next_event_us() const {
+  uint64_t best = kNoEvent;
+  for (const Pending& p : pending_) best = std::min(best, p.at_us);
+  return best;
+}
+
+void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb) {
+  std::vector<Pending> due;
+  std::vector<Pending> keep;
+  for (const Pending& p : pending_) (p.at_us <= t_us ? due : keep).push_back(p);
+  pending_ = std::move(keep);
+  std::sort(due.begin(), due.end(), [&](const Pending& a, const Pending& b) {
+    const RfPacket& pa = txs_.at(a.tx_id).packet;
+    const RfPacket& pb = txs_.at(b.tx_id).packet;
+    if (a.at_us != b.at_us) return a.at_us < b.at_us;
+    if (pa.tx_node != pb.tx_node) return pa.tx_node < pb.tx_node;
+    if (pa.tx_seq != pb.tx_seq) return pa.tx_seq < pb.tx_seq;
+    return a.rx < b.rx;
+  });
+
+  for (const Pending& pd : due) {
+    const RfPacket& pkt = txs_.at(pd.tx_id).packet;
+    Node& rx = node(pd.rx);
+    if (transmitting_during(rx, pd.arrive_us, pd.at_us)) {
+      ++lost_half_duplex_;
+      continue;
+    }
+    if (!listening_throughout(rx, pd.arrive_us, pd.at_us, pkt)) continue;
+    if (path_ && !path_(pkt.tx_node, pd.rx, pkt.start_us)) continue;
+
+    const double rssi = rx_power_dbm(pkt, pd.rx, pd.distance_m);
+    const double snr = snr_db(rssi, noise_floor_dbm(pkt.air.bandwidth_hz, rx.fe.noise_figure_db));
+    const double margin = lora_margin_db(pkt.air.spreading_factor, pkt.air.bandwidth_hz, rssi, snr);
+    if (margin < -kDetectMarginDb) continue;  // preamble not detected
+
+    // Collisions at this receiver.
+    bool collided = false;
+    for (const auto& [oid, o] : txs_) {
+      const RfPacket& op = o.packet;
+      if (oid == pd.tx_id || op.tx_node == pd.rx) continue;
+      if (!same_carrier(op.frequency_hz, pkt.frequency_hz) ||
+          op.air.spreading_factor != pkt.air.spreading_factor)
+        continue;
+      if (path_ && !path_(op.tx_node, pd.rx, op.start_us)) continue;
+      const double od = orbit::norm(position_(pd.rx, op.start_us) - position_(op.tx_node, op.start_us));
+      const uint64_t odl = delay_us(od);
+      const uint64_t oa = op.start_us + odl, oe = op.end_us + odl;
+      if (!(oa < pd.at_us && oe > pd.arrive_us)) continue;
+      if (rssi - rx_power_dbm(op, pd.rx, od) < kCaptureDb) {
+        collided = true;
+        break;
+      }
+    }
+    if (collided) ++lost_collision_;
+
+    const double per = lora_packet_error_probability(margin, pkt.payload.size());
+    const bool survived = lora_packet_survives(per, uniform(pkt, pd.rx));
+    const bool crc_ok = survived && !collided;
+    (crc_ok ? rx_ok_ : rx_crc_error_)++;
+    cb(pd.rx, pkt, rssi, snr, crc_ok, RxInfo{pd.at_us, pd.distance_m, propagation_delay_s(pd.distance_m)});
+  }
+  now_us_ = std::max(now_us_, t_us);
+  prune();
+}
+
+void RfChannel::prune() {
+  uint64_t horizon = now_us_;
+  for (const Pending& p : pending_) horizon = std::min(horizon, p.arrive_us);
+  for (auto it = txs_.begin(); it != txs_.end();) {
+    if (it->second.retire_us < horizon) {
+      it = txs_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  for (auto& [id, n] : nodes_) {
+    (void)id;
+    std::erase_if(n.tx_windows, [&](const auto& w) { return w.second < horizon; });
+    // Keep the state in effect at the horizon and everything after.
+    size_t first = 0;
+    for (size_t i = 0; i < n.rx_history.size(); ++i) {
+      if (n.rx_history[i].since_us <= horizon) first = i;
+    }
+    if (first > 0) n.rx_history.erase(n.rx_history.begin(), n.rx_history.begin() + static_cast<long>(first));
+  }
+}
+
+}  // namespace swarmsat::sim::rf
