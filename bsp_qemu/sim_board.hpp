@@ -7,6 +7,7 @@
 
 #include "firmware/app/board.hpp"
 #include "firmware/app/config_parse.hpp"
+#include "hal/wire/board_map.hpp"
 #include "hal/wire/link.hpp"
 #include "hal/wire/wire_hal.hpp"
 
@@ -14,13 +15,13 @@ namespace swarmsat::bsp_qemu {
 
 class SimBoard {
  public:
-  // Wire assignments; the simulator's scenario uses the same numbers.
-  static constexpr uint8_t kConsolePort = 0;
+  // Wire assignments: hal/wire/board_map.hpp, shared with the simulator.
+  static constexpr uint8_t kConsolePort = hal::wire::board::kConsoleUart;
   static constexpr uint32_t kConsoleBaud = 115200;
-  static constexpr hal::EventMask kConsoleRxEvent = 1u << 0;
-  static constexpr uint8_t kNvmDevice = 0;
+  static constexpr hal::EventMask kConsoleRxEvent = hal::wire::board::kEventConsoleRx;
+  static constexpr uint8_t kNvmDevice = hal::wire::board::kNvmStorage;
   static constexpr uint32_t kBootRecordBase = 0;
-  static constexpr uint8_t kBatteryAdcChannel = 0;
+  static constexpr uint8_t kBatteryAdcChannel = hal::wire::board::kBatteryAdc;
   // PyCubed's battery divider, 426k over 110k: 3.873 battery volts per pin volt.
   static constexpr uint32_t kBatteryDividerMilli = 3873;
 
@@ -42,6 +43,10 @@ class SimBoard {
   hal::wire::WireWatchdog watchdog_;
   hal::wire::WireResetInfo reset_;
   hal::wire::WireAdcChannel battery_;
+  hal::wire::WireSpiDevice uhf_spi_;
+  hal::wire::WireGpioPin uhf_reset_;
+  hal::wire::WireGpioPin uhf_dio0_;
+  app::UhfRadioPins uhf_;
   app::Board board_;
   char name_[32] = {};  // AppConfig::name points here
   app::AppConfig config_;

@@ -13,12 +13,20 @@ App::App(const Board& board, const AppConfig& cfg)
       health_(board_, sched_, tlm_, cfg_.battery_sample_s),
       mode_task_(*this, cfg_),
       heartbeat_(console_, cfg_.name, record_.boot_count, *this, tlm_) {
-  core::Task* const tasks[kTaskCount] = {&health_, &mode_task_, &heartbeat_};
+  if (board_.uhf) {
+    uhf_.emplace(board_.uhf->spi, board_.uhf->reset, board_.uhf->dio0, board_.clock);
+    beacon_.emplace(*uhf_, sched_, *this, tlm_, record_.boot_count, cfg_, console_);
+  }
+  core::Task* const tasks[kTaskCount] = {&health_, &mode_task_, &heartbeat_,
+                                         beacon_ ? &*beacon_ : nullptr};
   for (uint8_t t = 0; t < kTaskCount; ++t) {
+    ids_[t] = kNoTask;
+    if (!tasks[t]) continue;  // this board lacks the hardware
     Result<core::TaskId> id = sched_.add(*tasks[t], kTaskPriority[t]);
     SWARMSAT_INVARIANT(id.ok());  // kTaskCount <= Scheduler::kMaxTasks
     ids_[t] = id.value();
   }
+  if (beacon_) beacon_->bind(ids_[kTaskBeacon]);
 }
 
 uint32_t App::period_us(Mode m, TaskIndex t) const {
@@ -26,6 +34,7 @@ uint32_t App::period_us(Mode m, TaskIndex t) const {
   uint64_t us = uint64_t{ms} * 1000;
   if (ms == kConfigured)
     us = t == kTaskHeartbeat ? uint64_t{cfg_.heartbeat_period_s} * 1000000
+         : t == kTaskBeacon  ? uint64_t{cfg_.beacon_period_s} * 1000000
                              : uint64_t{cfg_.health_period_ms} * 1000;
   // The scheduler's periods are 32-bit microseconds (71 min); longer ones
   // saturate rather than wrap into a fast rate.
@@ -34,6 +43,7 @@ uint32_t App::period_us(Mode m, TaskIndex t) const {
 
 void App::apply_task_rates(Mode m) {
   for (uint8_t t = 0; t < kTaskCount; ++t) {
+    if (ids_[t] == kNoTask) continue;
     const uint32_t p = period_us(m, static_cast<TaskIndex>(t));
     if (p != sched_.period_us(ids_[t])) sched_.set_periodic(ids_[t], p);
     sched_.set_enabled(ids_[t], p != 0);

@@ -3,6 +3,7 @@
 // it here; nothing in firmware/ knows which target it runs on.
 #pragma once
 #include <cstdint>
+#include <optional>
 
 #include "firmware/app/board.hpp"
 #include "firmware/app/boot_record.hpp"
@@ -12,6 +13,8 @@
 #include "firmware/app/task_table.hpp"
 #include "firmware/app/telemetry.hpp"
 #include "firmware/core/scheduler.hpp"
+#include "firmware/drivers/sx1276/sx1276.hpp"
+#include "firmware/tasks/beacon_task.hpp"
 #include "firmware/tasks/health_task.hpp"
 #include "firmware/tasks/heartbeat_task.hpp"
 #include "firmware/tasks/mode_task.hpp"
@@ -51,6 +54,9 @@ class App final : public ModeControl {
   const Telemetry& telemetry() const { return tlm_; }
   const core::Scheduler& scheduler() const { return sched_; }
   core::TaskId task_id(TaskIndex t) const { return ids_[t]; }
+  // The beacon task, when the board has a UHF radio.
+  const tasks::BeaconTask* beacon() const { return beacon_ ? &*beacon_ : nullptr; }
+  static constexpr core::TaskId kNoTask = 0xFF;
   uint32_t refused_transitions() const { return refused_transitions_; }
 
   // Mode entry/exit actions (see kModeHooks in app.cpp).
@@ -81,6 +87,8 @@ class App final : public ModeControl {
   tasks::HealthTask health_;
   tasks::ModeTask mode_task_;
   tasks::HeartbeatTask heartbeat_;
+  std::optional<drivers::Sx1276> uhf_;        // only on boards with the radio
+  std::optional<tasks::BeaconTask> beacon_;
   core::TaskId ids_[kTaskCount] = {};
 };
 

@@ -5,13 +5,22 @@
 
 #include "hal/adc.hpp"
 #include "hal/clock.hpp"
+#include "hal/gpio.hpp"
 #include "hal/power.hpp"
 #include "hal/reset_info.hpp"
+#include "hal/spi.hpp"
 #include "hal/storage.hpp"
 #include "hal/uart.hpp"
 #include "hal/watchdog.hpp"
 
 namespace swarmsat::app {
+
+// The UHF radio's wiring (SX1276): its SPI device, NRESET and DIO0 lines.
+struct UhfRadioPins {
+  hal::SpiDevice& spi;
+  hal::GpioPin& reset;
+  hal::GpioPin& dio0;
+};
 
 struct Board {
   hal::Clock& clock;
@@ -23,6 +32,7 @@ struct Board {
   hal::ResetInfo& reset;
   hal::AdcChannel& battery_adc;   // the battery through its divider
   uint32_t battery_divider_milli; // battery volts per pin volt, x1000 (PyCubed: 426/110)
+  const UhfRadioPins* uhf = nullptr;  // absent: no beacon, no commands
 };
 
 struct AppConfig {
@@ -34,6 +44,9 @@ struct AppConfig {
   uint32_t battery_sample_s = 10;
   uint32_t watchdog_timeout_ms = 8000;
   bool inject_selftest_fault = false;  // test hook: proves a failing POST is noticed
+  uint8_t satellite_id = 0x3A;         // beacon source id (V-R3x: 0x3A..0x3C)
+  uint32_t beacon_period_s = 30;
+  uint32_t command_window_s = 10;      // listening after each beacon
 };
 
 }  // namespace swarmsat::app

@@ -73,6 +73,15 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
     } else if (same(key, klen, "watchdog_timeout_ms")) {
       ok = parse_u32(val, vlen, n) && n > 0;
       if (ok) cfg.watchdog_timeout_ms = n;
+    } else if (same(key, klen, "satellite_id")) {
+      ok = parse_u32(val, vlen, n) && n <= 0xFF;
+      if (ok) cfg.satellite_id = static_cast<uint8_t>(n);
+    } else if (same(key, klen, "beacon_period_s")) {
+      ok = parse_u32(val, vlen, n) && n >= 5 && n <= kMaxPeriodS;
+      if (ok) cfg.beacon_period_s = n;
+    } else if (same(key, klen, "command_window_s")) {
+      ok = parse_u32(val, vlen, n) && n <= 60;
+      if (ok) cfg.command_window_s = n;
     } else if (same(key, klen, "inject_selftest_fault")) {
       ok = parse_u32(val, vlen, n) && n <= 1;
       if (ok) cfg.inject_selftest_fault = n == 1;

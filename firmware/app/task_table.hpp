@@ -7,20 +7,23 @@
 
 namespace swarmsat::app {
 
-enum TaskIndex : uint8_t { kTaskHealth = 0, kTaskMode, kTaskHeartbeat, kTaskCount };
+enum TaskIndex : uint8_t { kTaskHealth = 0, kTaskMode, kTaskHeartbeat, kTaskBeacon, kTaskCount };
 
 // Priorities: higher runs first when several are due at once.
-inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50};
+inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100};
 
 // Periods in milliseconds; a value of 1 means "the configured period"
-// (health_period_ms or heartbeat_period_s) so AppConfig can tune them.
+// (health_period_ms, heartbeat_period_s, beacon_period_s) so AppConfig can
+// tune them. The beacon is silent in deploy (the deployer's quiet time) and
+// slows to 2 minutes in low power.
 inline constexpr uint32_t kConfigured = 1;
 inline constexpr uint32_t kTaskPeriodMs[kModeCount][kTaskCount] = {
-    /* deploy    */ {kConfigured, 1000, kConfigured},
-    /* nominal   */ {kConfigured, 1000, kConfigured},
-    /* low_power */ {kConfigured, 1000, 300000},
-    /* downlink  */ {kConfigured, 1000, kConfigured},
-    /* safe      */ {kConfigured, 1000, kConfigured},
+    //               health       mode  heartbeat    beacon
+    /* deploy    */ {kConfigured, 1000, kConfigured, 0},
+    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured},
+    /* low_power */ {kConfigured, 1000, 300000, 120000},
+    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured},
+    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured},
 };
 
 }  // namespace swarmsat::app

@@ -4,6 +4,7 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/config_parse.hpp"
+#include "hal/wire/board_map.hpp"
 #include "hal/wire/wire_hal.hpp"
 #include "port_host/node/fd_stream.hpp"
 #include "port_host/node/node_entry.hpp"
@@ -19,9 +20,6 @@ void invariant_failed(const char* file, int line) {
 namespace swarmsat::host {
 
 namespace {
-
-// Event bits of this board.
-constexpr hal::EventMask kConsoleRx = 1u << 0;
 
 // The host board: every hal/ object over one wire link, composed for the App.
 struct HostBoard {
@@ -42,18 +40,23 @@ int run_node_on_fd(int fd) {
   hal::wire::Link& link = board->link;
   hal::wire::WireClock clock(link);
   hal::wire::WirePower power(link);
-  hal::wire::WireUart console(link, 0, 115200, kConsoleRx);
-  hal::wire::WireStorage nvm(link, 0);
+  namespace hb = hal::wire::board;
+  hal::wire::WireUart console(link, hb::kConsoleUart, 115200, hb::kEventConsoleRx);
+  hal::wire::WireStorage nvm(link, hb::kNvmStorage);
   hal::wire::WireWatchdog watchdog(link);
   hal::wire::WireResetInfo reset(link, ack.reset_cause);
-  hal::wire::WireAdcChannel battery(link, 0);
+  hal::wire::WireAdcChannel battery(link, hb::kBatteryAdc);
+  hal::wire::WireSpiDevice uhf_spi(link, hb::kRadioSpiBus, hb::kUhfCs);
+  hal::wire::WireGpioPin uhf_reset(link, hb::kUhfResetPin, 0);
+  hal::wire::WireGpioPin uhf_dio0(link, hb::kUhfDio0Pin, hb::kEventUhfDio0);
+  const app::UhfRadioPins uhf{uhf_spi, uhf_reset, uhf_dio0};
 
   app::AppConfig cfg;
   char name[32] = "host";
   cfg.name = name;
   app::parse_config(ack.config, cfg, name, sizeof(name));
 
-  const app::Board hw{clock, power, console, nvm, 0, watchdog, reset, battery, 3873};
+  const app::Board hw{clock, power, console, nvm, 0, watchdog, reset, battery, 3873, &uhf};
   auto app = std::make_unique<app::App>(hw, cfg);
   const app::RunOutcome outcome = app->run();
   const int code = link.broken() && !outcome.clean_shutdown ? 6 : outcome.exit_code();

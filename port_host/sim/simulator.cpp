@@ -1,6 +1,6 @@
 #include "port_host/sim/simulator.hpp"
 
-#include "port_host/host_board_map.hpp"
+#include "hal/wire/board_map.hpp"
 
 #include <signal.h>
 
@@ -53,7 +53,7 @@ Simulator::~Simulator() {
 }
 
 void Simulator::attach_uhf_radio(Node& n) {
-  namespace hb = host_board;
+  namespace hb = hal::wire::board;
   auto model = std::make_unique<Sx1276Model>();
   n.uhf = model.get();
   Node* raw = &n;
@@ -62,6 +62,7 @@ void Simulator::attach_uhf_radio(Node& n) {
     raw->pending |= raw->gpio.drive_input(hb::kUhfDio0Pin, level);
   });
   model->set_tx_listener([this, raw](const Sx1276Model::TxFrame& f) {
+    ++raw->sum.radio_tx;
     log(*raw, "radio", "tx uhf freq_hz=" + std::to_string(f.frequency_hz) +
                            " bytes=" + std::to_string(f.payload.size()) +
                            " toa_us=" + std::to_string(f.end_us - f.start_us));

@@ -50,6 +50,7 @@ struct NodeSummary {
   std::string name, kind;
   uint32_t boots = 0, heartbeats = 0, mode_changes = 0, console_lines = 0;
   uint32_t watchdog_resets = 0, runaways = 0, restarts = 0;
+  uint32_t radio_tx = 0;  // packets the node's radios transmitted
   int exit_code = -1;
   bool clean_shutdown = false;
   uint64_t requests = 0, waits = 0, wire_errors = 0;

@@ -16,9 +16,9 @@ std::string format_summary(const SimSummary& s) {
                 s.scenario.c_str(), static_cast<unsigned long long>(s.seed), s.nodes.size(),
                 s.simulated_s, s.wall_s, speed);
   o << buf;
-  std::snprintf(buf, sizeof(buf), "%-12s %-5s %5s %10s %5s %-10s %4s %4s %5s  %s\n", "node", "kind",
-                "boots", "heartbeats", "modes", "last_mode", "wdt", "exit", "clean",
-                "tasks: runs/overruns/worst_us");
+  std::snprintf(buf, sizeof(buf), "%-12s %-5s %5s %10s %7s %5s %-10s %4s %4s %5s  %s\n", "node",
+                "kind", "boots", "heartbeats", "uhf_tx", "modes", "last_mode", "wdt", "exit",
+                "clean", "tasks: runs/overruns/worst_us");
   o << buf;
   for (const NodeSummary& n : s.nodes) {
     std::string tasks;
@@ -27,8 +27,8 @@ std::string format_summary(const SimSummary& s) {
       tasks += name + " " + std::to_string(t.runs) + "/" + std::to_string(t.overruns) + "/" +
                std::to_string(t.worst_us);
     }
-    std::snprintf(buf, sizeof(buf), "%-12s %-5s %5u %10u %5u %-10s %4u %4d %5s  %s\n",
-                  n.name.c_str(), n.kind.c_str(), n.boots, n.heartbeats, n.mode_changes,
+    std::snprintf(buf, sizeof(buf), "%-12s %-5s %5u %10u %7u %5u %-10s %4u %4d %5s  %s\n",
+                  n.name.c_str(), n.kind.c_str(), n.boots, n.heartbeats, n.radio_tx, n.mode_changes,
                   n.last_mode.c_str(), n.watchdog_resets + n.runaways, n.exit_code,
                   n.clean_shutdown ? "yes" : "NO", tasks.c_str());
     o << buf;
@@ -59,6 +59,7 @@ std::string summary_json(const SimSummary& s) {
     jn["watchdog_resets"] = n.watchdog_resets;
     jn["runaways"] = n.runaways;
     jn["restarts"] = n.restarts;
+    jn["radio_tx"] = n.radio_tx;
     jn["exit_code"] = n.exit_code;
     jn["clean_shutdown"] = n.clean_shutdown;
     jn["requests"] = n.requests;

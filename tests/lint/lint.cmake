@@ -26,8 +26,16 @@ string(REGEX MATCHALL "[^\n]*(warning|error): [^\n]*" tidy_findings "${tidy}\n${
 execute_process(COMMAND ${CPPCHECK} --quiet --enable=warning,style,performance,portability
                         --std=c++20 --inline-suppr --suppress=missingIncludeSystem -I ${SRC} ${DIR}/
                 WORKING_DIRECTORY ${SRC} OUTPUT_VARIABLE cc ERROR_VARIABLE cc_err)
-string(REGEX MATCHALL "[^\n]*: (error|warning|style|performance|portability): [^\n]*" cc_findings
+string(REGEX MATCHALL "[^\n]*: (error|warning|style|performance|portability): [^\n]*" cc_all
        "${cc}\n${cc_err}")
+# Only what is in the folder counts: headers it includes from elsewhere
+# (firmware/) are linted by their own owners.
+set(cc_findings "")
+foreach(f IN LISTS cc_all)
+  if(f MATCHES "^(${SRC}/)?${DIR}/")
+    list(APPEND cc_findings "${f}")
+  endif()
+endforeach()
 list(LENGTH files nfiles)
 list(LENGTH tidy_findings nt)
 list(LENGTH cc_findings nc)

@@ -65,3 +65,9 @@ swarmsat_sim_test(sim_power_cut SCENARIO ${CUT}
          "petrie:mode_changes:EQ:4" "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON")
 swarmsat_sim_test(sim_power_cut_thread SCENARIO ${CUT} ARGS --launch thread
   COMPARE_WITH sim_power_cut DEPENDS sim_power_cut)
+
+# The UHF beacon: every 30 s once deploy is over (60, 90, ..., 600 s: 19),
+# none from the node without a radio model (its init fails and is counted).
+swarmsat_sim_test(sim_beacon SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/beacon.json
+  CHECKS "littlefoot:radio_tx:EQ:19" "petrie:radio_tx:EQ:19" "cera:radio_tx:EQ:0"
+         "*:tasks.beacon.overruns:EQ:0" "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON")

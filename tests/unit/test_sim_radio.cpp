@@ -14,13 +14,13 @@
 #include "firmware/core/line_writer.hpp"
 #include "firmware/drivers/sx1276/sx1276.hpp"
 #include "hal/wire/wire_hal.hpp"
-#include "port_host/host_board_map.hpp"
+#include "hal/wire/board_map.hpp"
 #include "port_host/node/fd_stream.hpp"
 #include "port_host/sim/simulator.hpp"
 
 namespace {
 
-namespace hb = swarmsat::host_board;
+namespace hb = hal::wire::board;
 using swarmsat::LineWriter;
 using swarmsat::Status;
 

@@ -1,11 +1,11 @@
-// The host board: which wire bus, chip select and pin ids stand for which
-// device. Shared by the node's composition (port_host/node) and the
-// simulator's models (port_host/sim), as a board's schematic is shared by its
-// firmware and its hardware. Includes nothing of the project.
+// The simulated board: which wire bus, chip select and pin ids stand for
+// which device. Shared by the nodes' compositions (port_host/node, bsp_qemu)
+// and the simulator's models (port_host/sim), as a board's schematic is
+// shared by its firmware and its hardware.
 #pragma once
 #include <cstdint>
 
-namespace swarmsat::host_board {
+namespace hal::wire::board {
 
 // Console UART and internal NVM.
 inline constexpr uint8_t kConsoleUart = 0;
@@ -22,4 +22,4 @@ inline constexpr uint16_t kUhfDio0Pin = 0x0101;
 inline constexpr uint32_t kEventConsoleRx = 1u << 0;
 inline constexpr uint32_t kEventUhfDio0 = 1u << 1;
 
-}  // namespace swarmsat::host_board
+}  // namespace hal::wire::board
