@@ -4,7 +4,7 @@ SCENARIO ?= scenarios/vr3x-heartbeat.json
 OUT      ?= out/$(basename $(notdir $(SCENARIO)))
 SIMFLAGS ?=
 
-.PHONY: all deps host sim test test-asan flight qemu qemu-test bench clean
+.PHONY: all deps host sim test test-asan flight qemu qemu-test bench fuzz clean
 
 all: host
 
@@ -44,6 +44,11 @@ qemu-test: host
 
 bench: host
 	./bench/run-benchmarks
+
+# Every parser under libFuzzer (ASan + UBSan), FUZZ_SECONDS each.
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@./scripts/run-fuzz $(FUZZ_SECONDS)
 
 clean:
 	rm -rf build out

@@ -33,3 +33,4 @@ target_compile_options(test_wire_codec PRIVATE -fsanitize=address,undefined -fno
 target_link_options(test_wire_codec PRIVATE -fsanitize=address,undefined)
 include(${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists_link.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists_radio.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists_cmd.cmake)

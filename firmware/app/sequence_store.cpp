@@ -1,0 +1,99 @@
+#include "firmware/app/sequence_store.hpp"
+
+#include "firmware/core/crc.hpp"
+
+namespace swarmsat::app {
+namespace {
+
+void put32(uint8_t* p, uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
+}
+uint32_t get32(const uint8_t* p) {
+  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
+}
+constexpr size_t kCrcOffset = kSequenceRecordSize - 4;
+
+}  // namespace
+
+void encode_sequence_record(uint32_t last_accepted, uint8_t out[kSequenceRecordSize]) {
+  put32(out + 0, kSequenceRecordMagic);
+  out[4] = kSequenceRecordVersion;
+  out[5] = 0;
+  out[6] = 0;
+  out[7] = 0;
+  put32(out + 8, last_accepted);
+  put32(out + kCrcOffset, crc32(out, kCrcOffset));
+}
+
+bool decode_sequence_record(const uint8_t in[kSequenceRecordSize], uint32_t& last_accepted) {
+  if (get32(in) != kSequenceRecordMagic || in[4] != kSequenceRecordVersion) return false;
+  if (in[5] != 0 || in[6] != 0 || in[7] != 0) return false;
+  if (crc32(in, kCrcOffset) != get32(in + kCrcOffset)) return false;
+  last_accepted = get32(in + 8);
+  return true;
+}
+
+uint32_t SequenceStore::slot_addr(int slot) const {
+  return base_ + static_cast<uint32_t>(slot) * storage_.geometry().erase_size;
+}
+
+Status SequenceStore::load() {
+  ready_ = false;
+  bool have = false;
+  uint32_t best = 0;
+  int best_slot = -1;
+  Status error = Status::ok;
+  for (int slot = 0; slot < 2; ++slot) {
+    uint8_t buf[kSequenceRecordSize];
+    const Status s = storage_.read(slot_addr(slot), buf, sizeof(buf));
+    if (s != Status::ok) {
+      error = s;
+      continue;
+    }
+    uint32_t v = 0;
+    if (!decode_sequence_record(buf, v)) continue;
+    if (!have || v > best) {
+      best = v;
+      best_slot = slot;
+      have = true;
+    }
+  }
+  // A copy that could not be read might have held the larger value: do not
+  // guess, stay not ready.
+  if (error != Status::ok) return error;
+  last_ = have ? best : 0;
+  newest_slot_ = best_slot;
+  ready_ = true;
+  return have ? Status::ok : Status::no_device;
+}
+
+Status SequenceStore::persist(uint32_t sequence) {
+  if (!ready_ || sequence <= last_) return Status::invalid_argument;
+  const hal::StorageGeometry g = storage_.geometry();
+  if (g.erase_size == 0 || 2 * g.erase_size > g.size || base_ % g.erase_size != 0 ||
+      base_ + 2 * g.erase_size > g.size)
+    return Status::invalid_argument;
+  const int target = newest_slot_ == 0 ? 1 : 0;
+  uint8_t buf[kSequenceRecordSize];
+  encode_sequence_record(sequence, buf);
+  Status s = storage_.erase(slot_addr(target));
+  if (s == Status::ok) s = storage_.program(slot_addr(target), buf, sizeof(buf));
+  if (s == Status::ok) {
+    uint8_t check[kSequenceRecordSize];
+    s = storage_.read(slot_addr(target), check, sizeof(check));
+    for (size_t i = 0; s == Status::ok && i < sizeof(check); ++i)
+      if (check[i] != buf[i]) s = Status::io_error;
+  }
+  if (s != Status::ok) {
+    ++write_failures_;
+    // The target copy may now be half-written; the newest copy is untouched,
+    // so last_ and newest_slot_ stay as they were and the next persist goes
+    // over the damaged one again.
+    return s;
+  }
+  last_ = sequence;
+  newest_slot_ = target;
+  return Status::ok;
+}
+
+}  // namespace swarmsat::app
