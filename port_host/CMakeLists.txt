@@ -15,6 +15,12 @@ add_library(swarmsat_sim STATIC
   sim/devices/storage_device.cpp
   sim/devices/sx1276_model.cpp
   sim/rf/lora_airtime.cpp
+  sim/rf/link_budget.cpp
+  sim/rf/lora_phy.cpp
+  sim/rf/channel.cpp
+  sim/orbit/frames.cpp
+  sim/orbit/two_body_j2.cpp
+  sim/orbit/ground_station.cpp
   sim/event_log.cpp
   sim/scenario.cpp
   sim/simulator.cpp

@@ -14,8 +14,8 @@
 //
 // Accuracy (tests/unit/test_orbit.cpp): with h = 1 s a 525 km orbit keeps
 // energy and angular momentum to < 1e-9 relative over a day (two-body); the
-// default step of 5 s gives metre-level position error over a day, well
-// inside what visibility needs.
+// default step of 5 s stays within ~2 cm of a 0.5 s step after a day (the
+// integration error; the J2-only force model itself is km-level off truth).
 #pragma once
 #include "port_host/sim/orbit/frames.hpp"
 

@@ -174,8 +174,11 @@ void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb) {
     const double margin = lora_margin_db(pkt.air.spreading_factor, pkt.air.bandwidth_hz, rssi, snr);
     if (margin < -kDetectMarginDb) continue;  // preamble not detected
 
-    // Collisions at this receiver.
-    bool collided = false;
+    // Collisions at this receiver: an overlapping arrival on the same carrier
+    // and SF that is not at least kCaptureDb weaker than this one.
+    bool collided = false;  // corrupted by an interferer within kCaptureDb
+    bool captured_away = false;  // an interferer >= kCaptureDb stronger took the receiver
+    bool synced_first = true;    // this arrival began before every within-6-dB interferer
     for (const auto& [oid, o] : txs_) {
       const RfPacket& op = o.packet;
       if (oid == pd.tx_id || op.tx_node == pd.rx) continue;
@@ -187,12 +190,19 @@ void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb) {
       const uint64_t odl = delay_us(od);
       const uint64_t oa = op.start_us + odl, oe = op.end_us + odl;
       if (!(oa < pd.at_us && oe > pd.arrive_us)) continue;
-      if (rssi - rx_power_dbm(op, pd.rx, od) < kCaptureDb) {
-        collided = true;
+      const double diff = rssi - rx_power_dbm(op, pd.rx, od);
+      if (diff >= kCaptureDb) continue;  // captured: this one survives
+      if (diff <= -kCaptureDb) {
+        captured_away = true;
         break;
       }
+      collided = true;
+      if (oa < pd.arrive_us || (oa == pd.arrive_us && oid < pd.tx_id)) synced_first = false;
     }
-    if (collided) ++lost_collision_;
+    if (captured_away || collided) ++lost_collision_;
+    // One report per receiver for a pile-up: the packet the receiver synced
+    // on (the first to arrive), with a CRC error.
+    if (captured_away || (collided && !synced_first)) continue;
 
     const double per = lora_packet_error_probability(margin, pkt.payload.size());
     const bool survived = lora_packet_survives(per, uniform(pkt, pd.rx));

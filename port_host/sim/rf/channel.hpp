@@ -12,8 +12,10 @@
 //   nothing; start_tx() also ends the node's RX (the modem leaves RX to send).
 // - Collisions: another transmission on the same carrier and SF whose
 //   arrival window overlaps at that receiver corrupts the packet unless the
-//   packet is at least kCaptureDb (6 dB) stronger than it (capture). Both are
-//   lost when within 6 dB. Different SFs are treated as orthogonal.
+//   packet is at least kCaptureDb (6 dB) stronger than it (capture: the
+//   stronger one is received, the weaker is not reported). Within 6 dB both
+//   are lost: the receiver reports only the one that arrived first (it synced
+//   on it), with crc_ok = false. Different SFs are treated as orthogonal.
 // - Errors: margin = lora_margin_db(); below −kDetectMarginDb (3 dB) nothing
 //   is reported (the preamble is not detected); otherwise the packet is
 //   reported with crc_ok = survived the PER draw and not collided. Sync
