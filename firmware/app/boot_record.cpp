@@ -42,10 +42,6 @@ bool decode_boot_record(const uint8_t in[kBootRecordSize], BootRecord& r, uint32
   return true;
 }
 
-uint32_t BootRecordStore::slot_addr(int slot) const {
-  return base_ + static_cast<uint32_t>(slot) * storage_.geometry().erase_size;
-}
-
 Result<BootRecord> BootRecordStore::load() {
   BootRecord best{};
   bool have = false;
@@ -53,7 +49,7 @@ Result<BootRecord> BootRecordStore::load() {
   Status last_error = Status::no_device;
   for (int slot = 0; slot < 2; ++slot) {
     uint8_t buf[kBootRecordSize];
-    const Status s = storage_.read(slot_addr(slot), buf, sizeof(buf));
+    const Status s = region_.read(slot, buf, sizeof(buf));
     if (s != Status::ok) {
       last_error = s;
       continue;
@@ -78,27 +74,13 @@ Result<BootRecord> BootRecordStore::load() {
 }
 
 Status BootRecordStore::save(const BootRecord& r) {
-  const hal::StorageGeometry g = storage_.geometry();
-  if (g.erase_size == 0 || 2 * g.erase_size > g.size || base_ % g.erase_size != 0 ||
-      base_ + 2 * g.erase_size > g.size)
-    return Status::invalid_argument;
-  const int target = newest_slot_ == 0 ? 1 : 0;
   uint8_t buf[kBootRecordSize];
   encode_boot_record(r, seq_ + 1, buf);
-  Status s = storage_.erase(slot_addr(target));
-  if (s == Status::ok) s = storage_.program(slot_addr(target), buf, sizeof(buf));
-  if (s == Status::ok) {
-    uint8_t check[kBootRecordSize];
-    s = storage_.read(slot_addr(target), check, sizeof(check));
-    for (size_t i = 0; s == Status::ok && i < sizeof(check); ++i)
-      if (check[i] != buf[i]) s = Status::io_error;
-  }
-  if (s != Status::ok) {
-    ++write_failures_;
-    return s;
-  }
+  int written = -1;
+  const Status s = region_.write_over_older(newest_slot_, buf, sizeof(buf), &written);
+  if (s != Status::ok) return s;
   ++seq_;
-  newest_slot_ = target;
+  newest_slot_ = written;
   return Status::ok;
 }
 

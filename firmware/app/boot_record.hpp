@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "firmware/app/modes.hpp"
+#include "firmware/app/two_copy_region.hpp"
 #include "firmware/core/result.hpp"
 #include "hal/reset_info.hpp"
 #include "hal/storage.hpp"
@@ -34,7 +35,7 @@ bool decode_boot_record(const uint8_t in[kBootRecordSize], BootRecord& r, uint32
 class BootRecordStore {
  public:
   // Uses two erase units starting at `base` (aligned to the erase size).
-  BootRecordStore(hal::Storage& storage, uint32_t base) : storage_(storage), base_(base) {}
+  BootRecordStore(hal::Storage& storage, uint32_t base) : region_(storage, base) {}
 
   // The newest valid copy, or no_device (when none is valid: a first boot)
   // or the storage's error.
@@ -43,15 +44,12 @@ class BootRecordStore {
   Status save(const BootRecord& r);
 
   uint32_t sequence() const { return seq_; }
-  uint32_t write_failures() const { return write_failures_; }
+  uint32_t write_failures() const { return region_.write_failures(); }
 
  private:
-  uint32_t slot_addr(int slot) const;
-  hal::Storage& storage_;
-  uint32_t base_;
+  TwoCopyRegion region_;
   uint32_t seq_ = 0;
   int newest_slot_ = -1;
-  uint32_t write_failures_ = 0;
 };
 
 }  // namespace swarmsat::app

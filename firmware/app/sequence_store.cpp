@@ -33,10 +33,6 @@ bool decode_sequence_record(const uint8_t in[kSequenceRecordSize], uint32_t& las
   return true;
 }
 
-uint32_t SequenceStore::slot_addr(int slot) const {
-  return base_ + static_cast<uint32_t>(slot) * storage_.geometry().erase_size;
-}
-
 Status SequenceStore::load() {
   ready_ = false;
   bool have = false;
@@ -45,7 +41,7 @@ Status SequenceStore::load() {
   Status error = Status::ok;
   for (int slot = 0; slot < 2; ++slot) {
     uint8_t buf[kSequenceRecordSize];
-    const Status s = storage_.read(slot_addr(slot), buf, sizeof(buf));
+    const Status s = region_.read(slot, buf, sizeof(buf));
     if (s != Status::ok) {
       error = s;
       continue;
@@ -69,30 +65,15 @@ Status SequenceStore::load() {
 
 Status SequenceStore::persist(uint32_t sequence) {
   if (!ready_ || sequence <= last_) return Status::invalid_argument;
-  const hal::StorageGeometry g = storage_.geometry();
-  if (g.erase_size == 0 || 2 * g.erase_size > g.size || base_ % g.erase_size != 0 ||
-      base_ + 2 * g.erase_size > g.size)
-    return Status::invalid_argument;
-  const int target = newest_slot_ == 0 ? 1 : 0;
   uint8_t buf[kSequenceRecordSize];
   encode_sequence_record(sequence, buf);
-  Status s = storage_.erase(slot_addr(target));
-  if (s == Status::ok) s = storage_.program(slot_addr(target), buf, sizeof(buf));
-  if (s == Status::ok) {
-    uint8_t check[kSequenceRecordSize];
-    s = storage_.read(slot_addr(target), check, sizeof(check));
-    for (size_t i = 0; s == Status::ok && i < sizeof(check); ++i)
-      if (check[i] != buf[i]) s = Status::io_error;
-  }
-  if (s != Status::ok) {
-    ++write_failures_;
-    // The target copy may now be half-written; the newest copy is untouched,
-    // so last_ and newest_slot_ stay as they were and the next persist goes
-    // over the damaged one again.
-    return s;
-  }
+  int written = -1;
+  // On failure the newest copy is untouched, so last_ and newest_slot_ stay
+  // and the next persist goes over the damaged one again.
+  const Status s = region_.write_over_older(newest_slot_, buf, sizeof(buf), &written);
+  if (s != Status::ok) return s;
   last_ = sequence;
-  newest_slot_ = target;
+  newest_slot_ = written;
   return Status::ok;
 }
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "firmware/core/result.hpp"
+#include "firmware/app/two_copy_region.hpp"
 #include "hal/storage.hpp"
 
 namespace swarmsat::app {
@@ -25,7 +26,7 @@ bool decode_sequence_record(const uint8_t in[kSequenceRecordSize], uint32_t& las
 class SequenceStore {
  public:
   // Uses two erase units starting at `base` (aligned to the erase size).
-  SequenceStore(hal::Storage& storage, uint32_t base) : storage_(storage), base_(base) {}
+  SequenceStore(hal::Storage& storage, uint32_t base) : region_(storage, base) {}
 
   // Reads both copies and keeps the larger valid value. ok when a copy was
   // valid; no_device when neither was (a first boot: last_accepted() is 0
@@ -41,16 +42,13 @@ class SequenceStore {
   // hold two copies. last_accepted() changes only on ok.
   Status persist(uint32_t sequence);
 
-  uint32_t write_failures() const { return write_failures_; }
+  uint32_t write_failures() const { return region_.write_failures(); }
 
  private:
-  uint32_t slot_addr(int slot) const;
-  hal::Storage& storage_;
-  uint32_t base_;
+  TwoCopyRegion region_;
   uint32_t last_ = 0;
   int newest_slot_ = -1;
   bool ready_ = false;
-  uint32_t write_failures_ = 0;
 };
 
 }  // namespace swarmsat::app

@@ -16,6 +16,7 @@
 #include "hal/crc.hpp"
 #include "port_host/sim/devices/nor_flash.hpp"
 #include "support/fake_hal.hpp"
+#include "support/nor_storage.hpp"
 
 namespace {
 
@@ -346,42 +347,7 @@ TEST(SequenceStore, RefusesARegionThatCannotHoldTwoCopies) {
 
 // ------------------------------------------------------- power-cut injection
 
-// hal::Storage over the simulator's NOR array, as in test_boot_record.cpp.
-class NorStorage final : public hal::Storage {
- public:
-  explicit NorStorage(NorFlashArray& a) : a_(a) {}
-  hal::StorageGeometry geometry() const override {
-    const NorGeometry& g = a_.geometry();
-    return {g.size, g.page_size, g.erase_size};
-  }
-  Status read(uint32_t addr, uint8_t* out, size_t len) override {
-    if (a_.power_lost()) return Status::io_error;
-    return map(a_.read(addr, out, len));
-  }
-  Status program(uint32_t addr, const uint8_t* data, size_t len) override {
-    if (a_.power_lost()) return Status::io_error;
-    std::vector<uint8_t> old(len);
-    const Status s = map(a_.read(addr, old.data(), len));
-    if (s != Status::ok) return s;
-    for (size_t i = 0; i < len; ++i)
-      if ((old[i] & data[i]) != data[i]) return Status::not_erased;
-    return map(a_.program(addr, data, len));
-  }
-  Status erase(uint32_t addr) override {
-    if (a_.power_lost()) return Status::io_error;
-    return map(a_.erase_sector(addr));
-  }
-
- private:
-  static Status map(NorResult r) {
-    switch (r) {
-      case NorResult::ok: return Status::ok;
-      case NorResult::power_lost: return Status::io_error;
-      default: return Status::invalid_argument;
-    }
-  }
-  NorFlashArray& a_;
-};
+using swarmsat::test::NorStorage;
 
 // For every n in [0, one persist's work]: accept 5 then 9, cut the power
 // after n bytes of accepting 12, restore it, reboot. The sequence must be 9
