@@ -1,35 +1,30 @@
 #include "firmware/app/boot_record.hpp"
 
 #include "firmware/core/crc.hpp"
+#include "firmware/core/endian.hpp"
 
 namespace swarmsat::app {
 namespace {
 
-void put32(uint8_t* p, uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
-}
-uint32_t get32(const uint8_t* p) {
-  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
-}
 constexpr size_t kCrcOffset = kBootRecordSize - 4;
 
 }  // namespace
 
 void encode_boot_record(const BootRecord& r, uint32_t seq, uint8_t out[kBootRecordSize]) {
-  put32(out + 0, kBootRecordMagic);
+  store_le32(out + 0, kBootRecordMagic);
   out[4] = kBootRecordVersion;
   out[5] = static_cast<uint8_t>(r.reset_cause);
   out[6] = static_cast<uint8_t>(r.last_mode);
   // The clean-shutdown flag is the top bit of the reason byte.
   out[7] = static_cast<uint8_t>(static_cast<uint8_t>(r.last_reason) | (r.clean_shutdown ? 0x80 : 0));
-  put32(out + 8, seq);
-  put32(out + 12, r.boot_count);
-  put32(out + kCrcOffset, crc32(out, kCrcOffset));
+  store_le32(out + 8, seq);
+  store_le32(out + 12, r.boot_count);
+  store_le32(out + kCrcOffset, crc32(out, kCrcOffset));
 }
 
 bool decode_boot_record(const uint8_t in[kBootRecordSize], BootRecord& r, uint32_t& seq) {
-  if (get32(in) != kBootRecordMagic || in[4] != kBootRecordVersion) return false;
-  if (crc32(in, kCrcOffset) != get32(in + kCrcOffset)) return false;
+  if (load_le32(in) != kBootRecordMagic || in[4] != kBootRecordVersion) return false;
+  if (crc32(in, kCrcOffset) != load_le32(in + kCrcOffset)) return false;
   if (in[5] > static_cast<uint8_t>(hal::ResetCause::lockup)) return false;
   if (in[6] >= kModeCount) return false;
   if ((in[7] & 0x7F) > static_cast<uint8_t>(ModeReason::downlink_done)) return false;
@@ -37,8 +32,8 @@ bool decode_boot_record(const uint8_t in[kBootRecordSize], BootRecord& r, uint32
   r.last_mode = static_cast<Mode>(in[6]);
   r.last_reason = static_cast<ModeReason>(in[7] & 0x7F);
   r.clean_shutdown = (in[7] & 0x80) != 0;
-  seq = get32(in + 8);
-  r.boot_count = get32(in + 12);
+  seq = load_le32(in + 8);
+  r.boot_count = load_le32(in + 12);
   return true;
 }
 

@@ -1,35 +1,30 @@
 #include "firmware/app/sequence_store.hpp"
 
 #include "firmware/core/crc.hpp"
+#include "firmware/core/endian.hpp"
 
 namespace swarmsat::app {
 namespace {
 
-void put32(uint8_t* p, uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
-}
-uint32_t get32(const uint8_t* p) {
-  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
-}
 constexpr size_t kCrcOffset = kSequenceRecordSize - 4;
 
 }  // namespace
 
 void encode_sequence_record(uint32_t last_accepted, uint8_t out[kSequenceRecordSize]) {
-  put32(out + 0, kSequenceRecordMagic);
+  store_le32(out + 0, kSequenceRecordMagic);
   out[4] = kSequenceRecordVersion;
   out[5] = 0;
   out[6] = 0;
   out[7] = 0;
-  put32(out + 8, last_accepted);
-  put32(out + kCrcOffset, crc32(out, kCrcOffset));
+  store_le32(out + 8, last_accepted);
+  store_le32(out + kCrcOffset, crc32(out, kCrcOffset));
 }
 
 bool decode_sequence_record(const uint8_t in[kSequenceRecordSize], uint32_t& last_accepted) {
-  if (get32(in) != kSequenceRecordMagic || in[4] != kSequenceRecordVersion) return false;
+  if (load_le32(in) != kSequenceRecordMagic || in[4] != kSequenceRecordVersion) return false;
   if (in[5] != 0 || in[6] != 0 || in[7] != 0) return false;
-  if (crc32(in, kCrcOffset) != get32(in + kCrcOffset)) return false;
-  last_accepted = get32(in + 8);
+  if (crc32(in, kCrcOffset) != load_le32(in + kCrcOffset)) return false;
+  last_accepted = load_le32(in + 8);
   return true;
 }
 
