@@ -19,32 +19,15 @@
 #include <vector>
 
 #include "firmware/comms/beacon.hpp"
+#include "support/hex.hpp"
 
 namespace {
 
 using namespace swarmsat::comms;
 using swarmsat::Status;
 
-std::vector<uint8_t> unhex(const std::string& s) {
-  std::vector<uint8_t> v;
-  std::string digits;
-  for (char c : s)
-    if (std::isxdigit(static_cast<unsigned char>(c))) digits += c;
-  for (size_t i = 0; i + 1 < digits.size(); i += 2)
-    v.push_back(static_cast<uint8_t>(std::stoul(digits.substr(i, 2), nullptr, 16)));
-  return v;
-}
-
-std::string hex(const uint8_t* p, size_t n) {
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (size_t i = 0; i < n; ++i) {
-    s += d[p[i] >> 4];
-    s += d[p[i] & 15];
-    if (i + 1 < n) s += ' ';
-  }
-  return s;
-}
+using swarmsat::test::unhex;
+std::string hex(const uint8_t* p, size_t n) { return swarmsat::test::hex(p, n, " "); }
 
 // Tolerances for comparing scaled fields; zero means exact.
 struct Tol {

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "support/hex.hpp"
+
 #include "firmware/core/hmac.hpp"
 
 #if SWARMSAT_HAVE_OPENSSL
@@ -21,15 +23,7 @@ namespace {
 using swarmsat::kHmacSha256TagSize;
 using swarmsat::Status;
 
-std::string hex(const uint8_t* p, size_t n) {
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (size_t i = 0; i < n; ++i) {
-    s += d[p[i] >> 4];
-    s += d[p[i] & 15];
-  }
-  return s;
-}
+using swarmsat::test::hex;
 
 std::vector<uint8_t> bytes(const std::string& s) { return {s.begin(), s.end()}; }
 std::vector<uint8_t> repeat(uint8_t b, size_t n) { return std::vector<uint8_t>(n, b); }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "support/hex.hpp"
+
 #include "firmware/core/sha256.hpp"
 
 #if SWARMSAT_HAVE_OPENSSL
@@ -20,15 +22,7 @@ namespace {
 using swarmsat::kSha256DigestSize;
 using swarmsat::Sha256;
 
-std::string hex(const uint8_t* p, size_t n) {
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (size_t i = 0; i < n; ++i) {
-    s += d[p[i] >> 4];
-    s += d[p[i] & 15];
-  }
-  return s;
-}
+using swarmsat::test::hex;
 
 std::string sha_hex(const std::string& m) {
   uint8_t out[kSha256DigestSize];
