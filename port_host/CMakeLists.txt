@@ -21,6 +21,9 @@ add_library(swarmsat_sim STATIC
   sim/orbit/frames.cpp
   sim/orbit/two_body_j2.cpp
   sim/orbit/ground_station.cpp
+  sim/orbit/ephemeris.cpp
+  sim/ground_tool_link.cpp
+  sim/rf_world.cpp
   sim/event_log.cpp
   sim/scenario.cpp
   sim/simulator.cpp

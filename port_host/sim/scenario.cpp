@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <cstdio>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -24,7 +25,103 @@ std::string config_value(const json& v, const std::string& origin, const std::st
   fail(origin, "config." + key + " must be a string, a boolean or a non-negative integer");
 }
 
+// A number field of an object, checked against [lo, hi].
+double number(const json& obj, const char* key, double def, double lo, double hi,
+              const std::string& origin, const std::string& where) {
+  if (!obj.contains(key)) return def;
+  const json& v = obj.at(key);
+  if (!v.is_number()) fail(origin, where + "." + key + " must be a number");
+  const double x = v.get<double>();
+  if (!(x >= lo && x <= hi))
+    fail(origin, where + "." + key + " must be within " + std::to_string(lo) + " .. " + std::to_string(hi));
+  return x;
+}
+
+void only_keys(const json& obj, const std::set<std::string>& keys, const std::string& origin,
+               const std::string& where) {
+  if (!obj.is_object()) fail(origin, where + " must be an object");
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (!keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
+}
+
+OrbitSpec parse_orbit(const json& o, const std::string& origin, const std::string& where) {
+  only_keys(o, {"altitude_km", "eccentricity", "inclination_deg", "raan_deg", "arg_perigee_deg",
+                "true_anomaly_deg"},
+            origin, where);
+  OrbitSpec s;
+  s.present = true;
+  s.altitude_km = number(o, "altitude_km", s.altitude_km, 150, 40000, origin, where);
+  s.eccentricity = number(o, "eccentricity", 0, 0, 0.9, origin, where);
+  s.inclination_deg = number(o, "inclination_deg", s.inclination_deg, 0, 180, origin, where);
+  s.raan_deg = number(o, "raan_deg", 0, -360, 360, origin, where);
+  s.arg_perigee_deg = number(o, "arg_perigee_deg", 0, -360, 360, origin, where);
+  s.true_anomaly_deg = number(o, "true_anomaly_deg", 0, -360, 360, origin, where);
+  return s;
+}
+
+UhfFrontEndSpec parse_uhf(const json& o, const std::string& origin, const std::string& where) {
+  only_keys(o, {"antenna_gain_dbi", "cable_loss_db", "noise_figure_db", "external_pa_db"}, origin, where);
+  UhfFrontEndSpec s;
+  s.antenna_gain_dbi = number(o, "antenna_gain_dbi", s.antenna_gain_dbi, -30, 40, origin, where);
+  s.cable_loss_db = number(o, "cable_loss_db", s.cable_loss_db, 0, 30, origin, where);
+  s.noise_figure_db = number(o, "noise_figure_db", s.noise_figure_db, 0, 30, origin, where);
+  s.external_pa_db = number(o, "external_pa_db", s.external_pa_db, 0, 20, origin, where);
+  return s;
+}
+
+GroundStationSpec parse_station(const json& o, const std::string& origin, const std::string& where) {
+  only_keys(o, {"name", "lat_deg", "lon_deg", "alt_m", "min_elevation_deg", "antenna_gain_dbi",
+                "cable_loss_db", "noise_figure_db", "tx_power_dbm", "frequency_hz",
+                "spreading_factor", "bandwidth_hz", "coding_rate", "preamble_symbols", "tool",
+                "connect_timeout_s", "reply_timeout_s", "tick_s"},
+            origin, where);
+  GroundStationSpec g;
+  if (!o.contains("name") || !o.at("name").is_string()) fail(origin, where + ".name is required");
+  g.name = o.at("name").get<std::string>();
+  if (g.name.empty() || g.name.size() > 31 || g.name.find_first_of(" =/\t\n") != std::string::npos)
+    fail(origin, where + ".name must be 1-31 characters without spaces, '=' or '/'");
+  if (!o.contains("lat_deg") || !o.contains("lon_deg"))
+    fail(origin, where + ": lat_deg and lon_deg are required");
+  g.lat_deg = number(o, "lat_deg", 0, -90, 90, origin, where);
+  g.lon_deg = number(o, "lon_deg", 0, -180, 360, origin, where);
+  g.alt_m = number(o, "alt_m", 0, -500, 9000, origin, where);
+  g.min_elevation_deg = number(o, "min_elevation_deg", g.min_elevation_deg, -5, 90, origin, where);
+  g.antenna_gain_dbi = number(o, "antenna_gain_dbi", g.antenna_gain_dbi, -30, 40, origin, where);
+  g.cable_loss_db = number(o, "cable_loss_db", g.cable_loss_db, 0, 30, origin, where);
+  g.noise_figure_db = number(o, "noise_figure_db", g.noise_figure_db, 0, 30, origin, where);
+  g.tx_power_dbm = number(o, "tx_power_dbm", g.tx_power_dbm, -10, 60, origin, where);
+  g.frequency_hz = number(o, "frequency_hz", g.frequency_hz, 137e6, 1020e6, origin, where);
+  g.spreading_factor = static_cast<int>(number(o, "spreading_factor", 7, 6, 12, origin, where));
+  g.bandwidth_hz = number(o, "bandwidth_hz", g.bandwidth_hz, 7.8e3, 500e3, origin, where);
+  g.coding_rate = static_cast<int>(number(o, "coding_rate", 8, 5, 8, origin, where));
+  g.preamble_symbols = static_cast<int>(number(o, "preamble_symbols", 8, 6, 65535, origin, where));
+  if (o.contains("tool")) g.tool = o.at("tool").get<std::string>();
+  if (g.tool != "required" && g.tool != "optional" && g.tool != "none")
+    fail(origin, where + ".tool must be \"required\", \"optional\" or \"none\"");
+  g.connect_timeout_s = number(o, "connect_timeout_s", g.connect_timeout_s, 0.1, 3600, origin, where);
+  g.reply_timeout_s = number(o, "reply_timeout_s", g.reply_timeout_s, 0.1, 3600, origin, where);
+  g.tick_s = number(o, "tick_s", g.tick_s, 1, 86400, origin, where);
+  return g;
+}
+
 }  // namespace
+
+double julian_date_from_iso8601(const std::string& utc) {
+  int y = 0, mo = 0, d = 0, h = 0, mi = 0;
+  double sec = 0;
+  char z = 0;
+  if (std::sscanf(utc.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%c", &y, &mo, &d, &h, &mi, &sec, &z) != 7 ||
+      z != 'Z' || mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 || sec < 0 || sec >= 61)
+    throw std::runtime_error("'" + utc + "' is not a UTC time like 2027-01-01T00:00:00Z");
+  // Days from the civil date (proleptic Gregorian), H. Hinnant's algorithm.
+  const int yy = y - (mo <= 2);
+  const int era = (yy >= 0 ? yy : yy - 399) / 400;
+  const int yoe = yy - era * 400;
+  const int doy = (153 * (mo + (mo > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const int doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  const double days = era * 146097.0 + doe - 719468.0;
+  return 2440587.5 + days + (h * 3600.0 + mi * 60.0 + sec) / 86400.0;
+}
 
 Scenario parse_scenario_json(const std::string& text, const std::string& origin);
 
@@ -44,8 +141,9 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
     fail(origin, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) fail(origin, "the top level must be an object");
-  static const std::set<std::string> known = {"name",  "seed",   "duration_s", "launch",
-                                              "nodes", "faults", "description"};
+  static const std::set<std::string> known = {"name",   "seed",      "duration_s",     "launch",
+                                              "nodes",  "faults",    "description",    "epoch_utc",
+                                              "ground_stations"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key())) fail(origin, "unknown field '" + it.key() + "'");
 
@@ -102,9 +200,11 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
         spec.devices.push_back(dev);
       }
     }
+    if (n.contains("orbit")) spec.orbit = parse_orbit(n.at("orbit"), origin, where + ".orbit");
+    if (n.contains("uhf")) spec.uhf = parse_uhf(n.at("uhf"), origin, where + ".uhf");
     for (auto it = n.begin(); it != n.end(); ++it) {
-      static const std::set<std::string> node_keys = {"name",   "kind",   "elf", "battery_v",
-                                                      "config", "devices"};
+      static const std::set<std::string> node_keys = {"name",   "kind",    "elf",   "battery_v",
+                                                      "config", "devices", "orbit", "uhf"};
       if (!node_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
     }
     s.nodes.push_back(std::move(spec));
@@ -138,6 +238,24 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
     }
     std::stable_sort(s.faults.begin(), s.faults.end(),
                      [](const Fault& a, const Fault& b) { return a.at_s < b.at_s; });
+  }
+  if (j.contains("epoch_utc")) {
+    s.epoch_utc = j.at("epoch_utc").get<std::string>();
+    try {
+      s.epoch_jd = julian_date_from_iso8601(s.epoch_utc);
+    } catch (const std::runtime_error& e) {
+      fail(origin, std::string("epoch_utc: ") + e.what());
+    }
+  }
+  if (j.contains("ground_stations")) {
+    if (!j.at("ground_stations").is_array()) fail(origin, "ground_stations must be an array");
+    size_t k = 0;
+    for (const json& g : j.at("ground_stations")) {
+      const std::string where = "ground_stations[" + std::to_string(k++) + "]";
+      GroundStationSpec st = parse_station(g, origin, where);
+      if (!names.insert(st.name).second) fail(origin, where + ".name '" + st.name + "' repeats a name");
+      s.ground_stations.push_back(std::move(st));
+    }
   }
   return s;
 }

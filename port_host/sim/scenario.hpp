@@ -8,6 +8,28 @@
 
 namespace swarmsat::sim {
 
+// A truth orbit from classical elements (two-body + J2 for now; the
+// high-fidelity truth arrives with the GPS issue). Absent: the node sits on a
+// bench, 10 m from the next bench node, and has no path to orbit or ground.
+struct OrbitSpec {
+  bool present = false;
+  double altitude_km = 525;  // semi-major axis − the WGS-84 equatorial radius
+  double eccentricity = 0;
+  double inclination_deg = 97.5;
+  double raan_deg = 0;
+  double arg_perigee_deg = 0;
+  double true_anomaly_deg = 0;
+};
+
+// The UHF radio's surroundings on a satellite: antenna, cables, and an
+// external PA after the chip (V-R3x: ~1 W out of a +20 dBm SX1276).
+struct UhfFrontEndSpec {
+  double antenna_gain_dbi = 0;
+  double cable_loss_db = 0.5;
+  double noise_figure_db = 6;
+  double external_pa_db = 0;
+};
+
 struct NodeSpec {
   std::string name;
   std::string kind = "host";  // host | qemu
@@ -15,6 +37,29 @@ struct NodeSpec {
   std::map<std::string, std::string> config;  // passed to the node in HELLO_ACK
   double battery_v = 7.6;     // fixed for now; the power model arrives later
   std::vector<std::string> devices;  // models on the node's buses: "sx1276"
+  OrbitSpec orbit;
+  UhfFrontEndSpec uhf;
+};
+
+// A ground station: a site, an elevation mask, a UHF radio and the socket
+// its operator tool connects to (docs/ground-station-protocol.md).
+struct GroundStationSpec {
+  std::string name;
+  double lat_deg = 0, lon_deg = 0, alt_m = 0;
+  double min_elevation_deg = 10;
+  double antenna_gain_dbi = 12;  // a small Yagi
+  double cable_loss_db = 1;
+  double noise_figure_db = 3;    // with a mast-head LNA
+  double tx_power_dbm = 30;
+  double frequency_hz = 915.6e6;
+  int spreading_factor = 7;
+  double bandwidth_hz = 500e3;
+  int coding_rate = 8;           // 4/8
+  int preamble_symbols = 8;
+  std::string tool = "optional";  // required | optional | none
+  double connect_timeout_s = 60;  // wall seconds to wait for a required tool
+  double reply_timeout_s = 30;    // wall seconds for the tool's `done`
+  double tick_s = 60;             // simulated seconds between ticks
 };
 
 // Something done to a node at a time: power removed (and restored after
@@ -33,7 +78,13 @@ struct Scenario {
   std::string launch = "process";  // process | thread: how host nodes run
   std::vector<NodeSpec> nodes;
   std::vector<Fault> faults;  // sorted by time
+  std::string epoch_utc = "2027-01-01T00:00:00Z";  // simulated time 0
+  double epoch_jd = 2461406.5;                      // the same, as a Julian date
+  std::vector<GroundStationSpec> ground_stations;
 };
+
+// "YYYY-MM-DDTHH:MM:SS[.fff]Z" to a Julian date (UTC); throws on bad input.
+double julian_date_from_iso8601(const std::string& utc);
 
 // Throws std::runtime_error with a message naming the file and field.
 Scenario load_scenario(const std::string& path);

@@ -30,6 +30,13 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
     : scenario_(std::move(scenario)), opt_(std::move(options)) {
   if (opt_.launch.empty()) opt_.launch = scenario_.launch;
   end_us_ = static_cast<uint64_t>(scenario_.duration_s * 1e6 + 0.5);
+  bool radios = !scenario_.ground_stations.empty();
+  for (const NodeSpec& spec : scenario_.nodes)
+    radios = radios || std::find(spec.devices.begin(), spec.devices.end(), "sx1276") != spec.devices.end();
+  if (radios)
+    rf_ = std::make_unique<RfWorld>(scenario_, end_us_, opt_.out_dir,
+                                    [this](uint64_t t, size_t index, const std::string& who, const std::string& kind,
+                                           const std::string& text) { log_.add(t, index, who, kind, text); });
   for (size_t i = 0; i < scenario_.nodes.size(); ++i) {
     auto n = std::make_unique<Node>(nullptr);
     Node* raw = n.get();
@@ -66,6 +73,10 @@ void Simulator::attach_uhf_radio(Node& n) {
     log(*raw, "radio", "tx uhf freq_hz=" + std::to_string(f.frequency_hz) +
                            " bytes=" + std::to_string(f.payload.size()) +
                            " toa_us=" + std::to_string(f.end_us - f.start_us));
+    rf_->on_tx(raw->index, f);
+  });
+  model->set_rx_listener([this, raw](uint64_t at_us, const Sx1276Model::RxState& st) {
+    rf_->on_rx_state(raw->index, at_us, st);
   });
   n.gpio.on_write(hb::kUhfResetPin, [raw](bool level) { raw->uhf->set_reset_line(raw->local_us, level); });
   n.devices.add_timed(*model);
@@ -86,7 +97,68 @@ uint64_t Simulator::horizon(const Node& n) const {
       break;
     }
   h = std::min(h, n.devices.next_event_us());
+  // A listening radio: nothing may arrive before a known reception ends, and
+  // a transmission nobody has started yet (no earlier than when the other
+  // radios can next act) needs at least the shortest time on air to arrive,
+  // and must have begun after this radio started listening to be heard
+  // (docs/rf-channel.md, "lookahead in the simulator").
+  if (rf_ && n.uhf) {
+    const uint64_t since = rf_->listening_since(n.index);
+    if (since != RfWorld::kNever) {
+      uint64_t others = rf_->stations_earliest_us();
+      for (const auto& k : nodes_)
+        if (k.get() != &n && k->uhf) others = std::min(others, radio_base_us(*k));
+      uint64_t bound = rf_->next_reception_us();
+      if (others != kNever) bound = std::min(bound, std::max(since, others) + rf::RfChannel::min_lookahead_us());
+      h = std::min(h, bound);
+    }
+  }
   return std::max(h, n.local_us);
+}
+
+uint64_t Simulator::radio_base_us(const Node& k) const {
+  // The earliest time node k could start a transmission on its own.
+  uint64_t t = kNever;
+  switch (k.state) {
+    case Node::State::running:
+    case Node::State::blocked: return k.local_us;
+    case Node::State::finished: return kNever;
+    case Node::State::off: t = k.power_on_at; break;
+    case Node::State::waiting:
+      t = (k.pending & k.wait_mask) ? k.local_us : k.wait_until;
+      t = std::min(t, k.devices.next_event_us());
+      if (k.wdt_started) t = std::min(t, k.wdt_last_kick + k.wdt_timeout_us);
+      t = std::min(t, rf_->next_reception_us());  // a packet may wake it
+      break;
+  }
+  for (size_t i = next_fault_; i < scenario_.faults.size(); ++i)
+    if (scenario_.faults[i].node == k.spec.name) {
+      t = std::min(t, fault_us(scenario_.faults[i]));
+      break;
+    }
+  return t;
+}
+
+void Simulator::deliver_rf() {
+  for (SatDelivery& d : rf_->advance_to(now_us_)) {
+    Node& n = *nodes_[d.node];
+    if (!n.uhf || n.state == Node::State::off || n.state == Node::State::finished) continue;
+    const std::string what = "from=" + d.from + " bytes=" + std::to_string(d.payload.size());
+    if (n.uhf->reg(0x39) != d.sync_word) {  // RegSyncWord: the chip would not report it
+      log_.add(d.at_us, n.index, n.spec.name, "radio", "rx uhf ignored sync_word " + what);
+      continue;
+    }
+    if (!n.uhf->deliver(d.at_us, d.payload, d.rssi_dbm, d.snr_db, d.crc_ok)) {
+      ++n.sum.radio_missed;
+      continue;
+    }
+    ++n.sum.radio_rx;
+    if (!d.crc_ok) ++n.sum.radio_rx_crc_errors;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " rssi_dbm=%.1f snr_db=%.1f crc=%s", d.rssi_dbm, d.snr_db,
+                  d.crc_ok ? "ok" : "error");
+    log_.add(d.at_us, n.index, n.spec.name, "radio", "rx uhf " + what + buf);
+  }
 }
 
 void Simulator::log(const Node& n, const std::string& kind, const std::string& text) {
@@ -109,6 +181,7 @@ void Simulator::apply_faults() {
         restart(n, hal::ResetCause::external, "reset_line");
       } else {
         log(n, "power", "off off_s=" + std::to_string(static_cast<uint64_t>(f.off_s)));
+        if (n.uhf) n.uhf->set_reset_line(n.local_us, false);  // the radio loses power too
         n.state = Node::State::finished;
         n.console.flush();
         stop(n);
@@ -120,8 +193,8 @@ void Simulator::apply_faults() {
 }
 
 uint64_t Simulator::next_time() const {
-  uint64_t t = kNever;
-  if (next_fault_ < scenario_.faults.size()) t = fault_us(scenario_.faults[next_fault_]);
+  uint64_t t = rf_ ? rf_->next_event_us() : kNever;
+  if (next_fault_ < scenario_.faults.size()) t = std::min(t, fault_us(scenario_.faults[next_fault_]));
   for (const auto& np : nodes_) {
     const Node& n = *np;
     if (n.state == Node::State::waiting)
@@ -154,12 +227,14 @@ const SimSummary& Simulator::run() {
     throw std::runtime_error("cannot write " + opt_.out_dir + "/events.log");
   ::signal(SIGPIPE, SIG_IGN);
   wall_start_ = last_progress_ = wall_now();
+  if (rf_) rf_->start();
   for (auto& n : nodes_) launch(*n, hal::ResetCause::power_on);
 
   while (true) {
     const uint64_t t = std::min(next_time(), end_us_);
     if (t > now_us_) now_us_ = t;
     apply_faults();
+    if (rf_) deliver_rf();
     // Every node due at this instant is woken first and then served in
     // scenario order: the nodes compute in parallel, yet each request is
     // answered in a fixed order, so the log does not depend on scheduling.
@@ -231,6 +306,13 @@ const SimSummary& Simulator::run() {
     }
   }
   progress(true);
+  if (rf_) {
+    rf_->finish(end_us_);
+    summary_.stations = rf_->station_summaries();
+    const rf::RfChannel& c = rf_->channel();
+    summary_.rf = {c.transmissions(), c.receptions_ok(), c.receptions_crc_error(), c.lost_collision(),
+                   c.lost_half_duplex()};
+  }
   summary_.scenario = scenario_.name;
   summary_.seed = scenario_.seed;
   summary_.simulated_s = static_cast<double>(end_us_) / 1e6;

@@ -20,6 +20,7 @@
 #include "port_host/sim/devices/gpio_bank.hpp"
 #include "port_host/sim/devices/storage_device.hpp"
 #include "port_host/sim/event_log.hpp"
+#include "port_host/sim/rf_world.hpp"
 #include "port_host/sim/scenario.hpp"
 
 namespace swarmsat::sim {
@@ -51,6 +52,9 @@ struct NodeSummary {
   uint32_t boots = 0, heartbeats = 0, mode_changes = 0, console_lines = 0;
   uint32_t watchdog_resets = 0, runaways = 0, restarts = 0;
   uint32_t radio_tx = 0;  // packets the node's radios transmitted
+  uint32_t radio_rx = 0;  // packets put into its radio by the RF channel
+  uint32_t radio_rx_crc_errors = 0;
+  uint32_t radio_missed = 0;  // reached the antenna while the chip could not take it
   int exit_code = -1;
   bool clean_shutdown = false;
   uint64_t requests = 0, waits = 0, wire_errors = 0;
@@ -63,6 +67,11 @@ struct SimSummary {
   uint64_t seed = 0;
   double simulated_s = 0, wall_s = 0;
   std::vector<NodeSummary> nodes;
+  std::vector<StationSummary> stations;
+  struct Rf {
+    uint64_t transmissions = 0, receptions_ok = 0, receptions_crc_error = 0, lost_collision = 0,
+             lost_half_duplex = 0;
+  } rf;
   bool ok() const;
   uint64_t total_overruns() const;
 };
@@ -99,6 +108,8 @@ class Simulator {
   uint64_t next_time() const;
   uint64_t horizon(const Node& n) const;
   void attach_uhf_radio(Node& n);
+  uint64_t radio_base_us(const Node& k) const;
+  void deliver_rf();
   static uint64_t fault_us(const Fault& f);
   void apply_faults();
   void progress(bool final);
@@ -107,6 +118,7 @@ class Simulator {
   SimOptions opt_;
   EventLog log_;
   std::vector<std::unique_ptr<Node>> nodes_;
+  std::unique_ptr<RfWorld> rf_;  // when any node has a radio or a ground station exists
   uint64_t now_us_ = 0;
   size_t next_fault_ = 0;
   uint64_t end_us_ = 0;

@@ -33,6 +33,33 @@ std::string format_summary(const SimSummary& s) {
                   n.clean_shutdown ? "yes" : "NO", tasks.c_str());
     o << buf;
   }
+  if (s.rf.transmissions) {
+    std::snprintf(buf, sizeof(buf),
+                  "rf: %llu transmissions, %llu receptions (%llu with CRC errors), %llu lost to "
+                  "collisions, %llu to half duplex\n",
+                  static_cast<unsigned long long>(s.rf.transmissions),
+                  static_cast<unsigned long long>(s.rf.receptions_ok + s.rf.receptions_crc_error),
+                  static_cast<unsigned long long>(s.rf.receptions_crc_error),
+                  static_cast<unsigned long long>(s.rf.lost_collision),
+                  static_cast<unsigned long long>(s.rf.lost_half_duplex));
+    o << buf;
+  }
+  for (const NodeSummary& n : s.nodes)
+    if (n.radio_rx || n.radio_missed) {
+      std::snprintf(buf, sizeof(buf), "%-12s uhf_rx %u (crc errors %u), missed while not listening %u\n",
+                    n.name.c_str(), n.radio_rx, n.radio_rx_crc_errors, n.radio_missed);
+      o << buf;
+    }
+  for (const StationSummary& st : s.stations) {
+    std::string from;
+    for (const auto& [name, count] : st.heard_from)
+      if (count) from += " " + name + "=" + std::to_string(count);
+    std::snprintf(buf, sizeof(buf), "station %-10s heard %llu (crc errors %llu), sent %llu, tool %s;",
+                  st.name.c_str(), static_cast<unsigned long long>(st.heard),
+                  static_cast<unsigned long long>(st.crc_errors), static_cast<unsigned long long>(st.sent),
+                  st.tool_connected ? "connected" : "none");
+    o << buf << from << "\n";
+  }
   o << "overruns: " << s.total_overruns() << "\n";
   o << "result: " << (s.ok() ? "OK" : "FAILED") << "\n";
   return o.str();
@@ -60,6 +87,9 @@ std::string summary_json(const SimSummary& s) {
     jn["runaways"] = n.runaways;
     jn["restarts"] = n.restarts;
     jn["radio_tx"] = n.radio_tx;
+    jn["radio_rx"] = n.radio_rx;
+    jn["radio_rx_crc_errors"] = n.radio_rx_crc_errors;
+    jn["radio_missed"] = n.radio_missed;
     jn["exit_code"] = n.exit_code;
     jn["clean_shutdown"] = n.clean_shutdown;
     jn["requests"] = n.requests;
@@ -69,6 +99,20 @@ std::string summary_json(const SimSummary& s) {
       jn["tasks"][name] = {{"runs", t.runs}, {"overruns", t.overruns}, {"worst_us", t.worst_us}};
     j["nodes"].push_back(jn);
   }
+  for (const StationSummary& st : s.stations) {
+    nlohmann::ordered_json js;
+    js["name"] = st.name;
+    js["heard"] = st.heard;
+    js["crc_errors"] = st.crc_errors;
+    js["sent"] = st.sent;
+    js["refused"] = st.refused;
+    for (const auto& [name, count] : st.heard_from) js["heard_from"][name] = count;
+    j["stations"].push_back(js);
+  }
+  if (s.rf.transmissions)
+    j["rf"] = {{"transmissions", s.rf.transmissions},     {"receptions_ok", s.rf.receptions_ok},
+               {"receptions_crc_error", s.rf.receptions_crc_error}, {"lost_collision", s.rf.lost_collision},
+               {"lost_half_duplex", s.rf.lost_half_duplex}};
   return j.dump(2) + "\n";
 }
 

@@ -3,3 +3,4 @@
 # defined.
 swarmsat_unit_test(test_rf_channel LIBS swarmsat_sim)
 swarmsat_unit_test(test_orbit LIBS swarmsat_sim)
+swarmsat_unit_test(test_rf_world LIBS swarmsat_sim)

@@ -104,7 +104,28 @@ void Sx1276Model::advance_to(uint64_t now_us) {
       rx_timeout_us_ = kNoEvent;
       raise(t, kIrqRxTimeout);
     }
+    notify_rx(t);
   }
+}
+
+Sx1276Model::RxState Sx1276Model::rx_state() const {
+  RxState s;
+  const uint8_t mode = regs_[kOpMode] & 0x07;
+  s.listening = !in_reset_ && lora() && (mode == kModeRxCont || mode == kModeRxSingle);
+  if (s.listening) {
+    const rf::LoraAirParams p = air_params();
+    s.frequency_hz = frequency_hz();
+    s.spreading_factor = p.spreading_factor;
+    s.bandwidth_hz = p.bandwidth_hz;
+  }
+  return s;
+}
+
+void Sx1276Model::notify_rx(uint64_t at_us) {
+  const RxState now = rx_state();
+  if (now == last_rx_) return;
+  last_rx_ = now;
+  if (rx_listener_) rx_listener_(at_us, now);
 }
 
 void Sx1276Model::raise(uint64_t at_us, uint8_t irq) {
@@ -128,6 +149,7 @@ void Sx1276Model::set_reset_line(uint64_t now_us, bool level) {
     in_reset_ = true;
     power_on_reset();
     update_dio0(now_us);
+    notify_rx(now_us);
   } else if (in_reset_) {
     in_reset_ = false;
     boot_ready_us_ = now_us + kBootUs;
@@ -174,6 +196,7 @@ void Sx1276Model::write_reg(uint64_t now_us, uint8_t addr, uint8_t value) {
   } else if (!read_only(addr)) {
     regs_[addr] = value;
     if (addr == kDioMapping1) update_dio0(now_us);
+    notify_rx(now_us);  // a carrier or modem change while listening
   }
 }
 
@@ -189,6 +212,7 @@ void Sx1276Model::set_mode(uint64_t now_us, uint8_t value) {
   if (!lora()) {  // FSK/OOK is not modelled beyond register storage
     tx_end_us_ = rx_timeout_us_ = kNoEvent;
     update_dio0(now_us);
+    notify_rx(now_us);
     return;
   }
   if (mode == kModeSleep) std::memset(fifo_, 0, sizeof fifo_);  // the FIFO is cleared in sleep
@@ -217,6 +241,7 @@ void Sx1276Model::set_mode(uint64_t now_us, uint8_t value) {
     }
   }
   update_dio0(now_us);
+  notify_rx(now_us);
 }
 
 bool Sx1276Model::deliver(uint64_t now_us, const uint8_t* bytes, size_t len, double rssi_dbm,
@@ -257,6 +282,7 @@ bool Sx1276Model::deliver(uint64_t now_us, const uint8_t* bytes, size_t len, dou
     rx_timeout_us_ = kNoEvent;
   }
   raise(now_us, static_cast<uint8_t>(kIrqValidHeader | kIrqRxDone | (crc_ok ? 0 : kIrqCrcError)));
+  notify_rx(now_us);
   return true;
 }
 

@@ -58,6 +58,19 @@ class Sx1276Model final : public SpiModel, public TimedModel {
   // Called when a transmission starts (the frame carries its end time).
   void set_tx_listener(std::function<void(const TxFrame&)> f) { tx_listener_ = std::move(f); }
 
+  // What the receiver listens for: the RF channel needs to know exactly when
+  // the chip is in LoRa RX, on which carrier and modulation.
+  struct RxState {
+    bool listening = false;
+    uint32_t frequency_hz = 0;
+    int spreading_factor = 0;
+    double bandwidth_hz = 0;
+    bool operator==(const RxState&) const = default;
+  };
+  RxState rx_state() const;
+  // Called with the time whenever rx_state() changes.
+  void set_rx_listener(std::function<void(uint64_t at_us, const RxState&)> f) { rx_listener_ = std::move(f); }
+
   // The node's NRESET output: low holds the chip in reset (registers to
   // their reset values, DIO0 low); the chip boots on the rising edge.
   void set_reset_line(uint64_t now_us, bool level);
@@ -100,6 +113,7 @@ class Sx1276Model final : public SpiModel, public TimedModel {
   void set_mode(uint64_t now_us, uint8_t new_op);
   void raise(uint64_t at_us, uint8_t irq);
   void update_dio0(uint64_t at_us);
+  void notify_rx(uint64_t at_us);
 
   uint8_t regs_[128] = {};
   uint8_t fifo_[256] = {};
@@ -118,6 +132,8 @@ class Sx1276Model final : public SpiModel, public TimedModel {
   std::vector<TxFrame> tx_log_;
   std::function<void(uint64_t, bool)> dio0_listener_;
   std::function<void(const TxFrame&)> tx_listener_;
+  std::function<void(uint64_t, const RxState&)> rx_listener_;
+  RxState last_rx_{};
 };
 
 }  // namespace swarmsat::sim

@@ -1,0 +1,322 @@
+#include "port_host/sim/rf_world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "port_host/sim/orbit/frames.hpp"
+
+namespace swarmsat::sim {
+namespace {
+
+using nlohmann::json;
+
+constexpr size_t kMaxQueuedTx = 16;
+constexpr double kBenchSpacingM = 10.0;
+
+std::string to_hex(const std::vector<uint8_t>& b) {
+  static const char* d = "0123456789abcdef";
+  std::string s;
+  s.reserve(b.size() * 2);
+  for (uint8_t x : b) {
+    s.push_back(d[x >> 4]);
+    s.push_back(d[x & 15]);
+  }
+  return s;
+}
+
+std::string fmt(double v, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+orbit::ClassicalElements elements(const OrbitSpec& o) {
+  orbit::ClassicalElements el;
+  el.a_m = orbit::kWgs84A + o.altitude_km * 1e3;
+  el.e = o.eccentricity;
+  el.i_rad = o.inclination_deg * orbit::kDegToRad;
+  el.raan_rad = o.raan_deg * orbit::kDegToRad;
+  el.argp_rad = o.arg_perigee_deg * orbit::kDegToRad;
+  el.true_anomaly_rad = o.true_anomaly_deg * orbit::kDegToRad;
+  return el;
+}
+
+rf::LoraAirParams station_air(const GroundStationSpec& g) {
+  rf::LoraAirParams p;
+  p.spreading_factor = g.spreading_factor;
+  p.bandwidth_hz = g.bandwidth_hz;
+  p.coding_rate = g.coding_rate - 4;  // 4/5 .. 4/8 as 1 .. 4, the chip's encoding
+  p.preamble_symbols = g.preamble_symbols;
+  p.implicit_header = false;
+  p.crc_on = true;
+  p.low_data_rate = rf::lora_symbol_time_s(p) > 0.016;
+  return p;
+}
+
+}  // namespace
+
+struct RfWorld::Station {
+  GroundStationSpec spec;
+  orbit::GroundStation geo;
+  rf::NodeId id = 0;
+  size_t log_index = 0;
+  GroundToolLink link;
+  std::vector<std::pair<uint64_t, uint64_t>> tx_windows;  // scheduled [start, end]
+  uint64_t next_tick_us = 0;
+  StationSummary sum;
+};
+
+RfWorld::RfWorld(const Scenario& s, uint64_t end_us, const std::string& out_dir, LogFn log)
+    : epoch_jd_(s.epoch_jd),
+      end_us_(end_us),
+      out_dir_(out_dir),
+      log_(std::move(log)),
+      n_nodes_(s.nodes.size()),
+      listen_since_(s.nodes.size(), kNever),
+      channel_(s.seed * 0x9E3779B97F4A7C15ull + 0x5F0, [this](rf::NodeId id, uint64_t t) { return position(id, t); },
+               [this](rf::NodeId a, rf::NodeId b, uint64_t t) { return path(a, b, t); }) {
+  const double duration_s = static_cast<double>(end_us) / 1e6;
+  for (const NodeSpec& n : s.nodes) {
+    names_.push_back(n.name);
+    orbits_.push_back(n.orbit.present ? std::make_unique<orbit::Ephemeris>(elements(n.orbit), duration_s + 60)
+                                      : nullptr);
+    pa_db_.push_back(n.uhf.external_pa_db);
+  }
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    if (std::find(s.nodes[i].devices.begin(), s.nodes[i].devices.end(), "sx1276") == s.nodes[i].devices.end())
+      continue;
+    const UhfFrontEndSpec& u = s.nodes[i].uhf;
+    channel_.set_front_end(static_cast<rf::NodeId>(i), {u.antenna_gain_dbi, u.cable_loss_db, u.noise_figure_db});
+  }
+  for (const GroundStationSpec& g : s.ground_stations) {
+    auto st = std::make_unique<Station>();
+    st->spec = g;
+    st->geo = orbit::GroundStation{g.name, g.lat_deg, g.lon_deg, g.alt_m, g.min_elevation_deg, g.antenna_gain_dbi};
+    st->id = static_cast<rf::NodeId>(n_nodes_ + stations_.size());
+    st->log_index = n_nodes_ + stations_.size();
+    st->sum.name = g.name;
+    for (const std::string& name : names_) st->sum.heard_from.emplace_back(name, 0);
+    st->next_tick_us = g.tool == "none" ? kNever : static_cast<uint64_t>(g.tick_s * 1e6);
+    channel_.set_front_end(st->id, {g.antenna_gain_dbi, g.cable_loss_db, g.noise_figure_db});
+    channel_.set_rx(st->id, g.frequency_hz, g.spreading_factor, g.bandwidth_hz, true, 0);
+    stations_.push_back(std::move(st));
+  }
+}
+
+RfWorld::~RfWorld() = default;
+
+orbit::Vec3 RfWorld::position(rf::NodeId id, uint64_t t_us) const {
+  if (id >= n_nodes_) return stations_[id - n_nodes_]->geo.eci(jd(t_us));
+  if (orbits_[id]) return orbits_[id]->position_at(static_cast<double>(t_us) / 1e6);
+  return {orbit::kWgs84A, kBenchSpacingM * static_cast<double>(id), 0.0};
+}
+
+bool RfWorld::path(rf::NodeId a, rf::NodeId b, uint64_t t_us) const {
+  const bool sta = a >= n_nodes_, stb = b >= n_nodes_;
+  if (sta && stb) return false;  // no ground-to-ground path over the horizon
+  if (sta || stb) {
+    const rf::NodeId sat = sta ? b : a;
+    const Station& st = *stations_[(sta ? a : b) - n_nodes_];
+    if (!orbits_[sat]) return false;
+    return st.geo.visible(position(sat, t_us), jd(t_us));
+  }
+  const bool oa = orbits_[a] != nullptr, ob = orbits_[b] != nullptr;
+  if (!oa && !ob) return true;  // two radios on the bench
+  if (oa != ob) return false;
+  return orbit::line_of_sight(position(a, t_us), position(b, t_us), orbit::kWgs84A);
+}
+
+void RfWorld::on_tx(size_t node, const Sx1276Model::TxFrame& f) {
+  channel_.start_tx(static_cast<rf::NodeId>(node), f.start_us, f.frequency_hz, f.air, f.power_dbm + pa_db_[node],
+                    f.payload, f.sync_word);
+}
+
+void RfWorld::on_rx_state(size_t node, uint64_t at_us, const Sx1276Model::RxState& st) {
+  channel_.set_rx(static_cast<rf::NodeId>(node), st.frequency_hz, st.spreading_factor, st.bandwidth_hz,
+                  st.listening, at_us);
+  listen_since_[node] = st.listening ? at_us : kNever;
+}
+
+void RfWorld::start() {
+  for (auto& sp : stations_) {
+    Station& st = *sp;
+    if (st.spec.tool == "none") continue;
+    std::filesystem::create_directories(out_dir_ + "/ground");
+    st.link.listen(out_dir_ + "/ground/" + st.spec.name + ".sock");
+    if (st.spec.tool != "required") continue;
+    std::fprintf(stderr, "swarmsat-sim: ground station %s waits for its tool on %s\n", st.spec.name.c_str(),
+                 st.link.path().c_str());
+    if (!st.link.accept(st.spec.connect_timeout_s))
+      throw std::runtime_error("no ground tool connected to " + st.link.path() + " within " +
+                               fmt(st.spec.connect_timeout_s, 0) + " s");
+    connect_late(st, 0);
+  }
+}
+
+void RfWorld::connect_late(Station& st, uint64_t t_us) {
+  if (st.spec.tool == "none" || st.sum.tool_connected) return;
+  if (!st.link.connected() && !st.link.accept(0)) return;
+  st.sum.tool_connected = true;
+  log_(t_us, st.log_index, st.spec.name, "ground", "tool connected");
+  const GroundStationSpec& g = st.spec;
+  station_exchange(st,
+                   json{{"type", "hello"},
+                        {"station", g.name},
+                        {"t_us", t_us},
+                        {"lat_deg", g.lat_deg},
+                        {"lon_deg", g.lon_deg},
+                        {"alt_m", g.alt_m},
+                        {"min_elevation_deg", g.min_elevation_deg},
+                        {"freq_hz", g.frequency_hz},
+                        {"sf", g.spreading_factor},
+                        {"bw_hz", g.bandwidth_hz},
+                        {"cr", g.coding_rate},
+                        {"tx_power_dbm", g.tx_power_dbm},
+                        {"tick_s", g.tick_s}},
+                   t_us);
+}
+
+uint64_t RfWorld::next_event_us() const {
+  uint64_t t = channel_.next_event_us();
+  for (const auto& st : stations_) t = std::min(t, st->next_tick_us);
+  return t;
+}
+
+uint64_t RfWorld::stations_earliest_us() const {
+  // A station transmits only when its tool answers a message: a hello (at
+  // a reception or tick), a reception, a tick.
+  return stations_.empty() ? kNever : next_event_us();
+}
+
+std::vector<SatDelivery> RfWorld::advance_to(uint64_t t_us) {
+  std::vector<SatDelivery> out;
+  struct StationRx {
+    Station* st;
+    rf::RfPacket packet;
+    double rssi, snr;
+    bool crc_ok;
+    uint64_t at_us;
+  };
+  std::vector<StationRx> heard;
+  channel_.advance_to(t_us, [&](rf::NodeId rx, const rf::RfPacket& p, double rssi, double snr, bool ok,
+                                const rf::RxInfo& info) {
+    if (rx < n_nodes_)
+      out.push_back({rx, info.at_us, p.payload, p.sync_word, rssi, snr, ok, names_[p.tx_node]});
+    else
+      heard.push_back({stations_[rx - n_nodes_].get(), p, rssi, snr, ok, info.at_us});
+  });
+  // Tool exchanges after the channel is done: a station's answer is a new
+  // transmission, which the channel takes only between advances.
+  for (StationRx& h : heard) station_rx(*h.st, h.packet, h.rssi, h.snr, h.crc_ok, h.at_us);
+  for (auto& sp : stations_) {
+    Station& st = *sp;
+    while (st.next_tick_us <= t_us) {
+      const uint64_t tick = st.next_tick_us;
+      st.next_tick_us += static_cast<uint64_t>(st.spec.tick_s * 1e6);
+      connect_late(st, tick);
+      if (st.link.connected()) station_exchange(st, json{{"type", "tick"}, {"t_us", tick}}, tick);
+    }
+  }
+  return out;
+}
+
+void RfWorld::station_rx(Station& st, const rf::RfPacket& p, double rssi, double snr, bool crc_ok, uint64_t at_us) {
+  ++st.sum.heard;
+  if (!crc_ok) ++st.sum.crc_errors;
+  const bool from_sat = p.tx_node < n_nodes_;
+  double el = 0, range_km = 0;
+  if (from_sat && orbits_[p.tx_node]) {
+    const orbit::LookAngles la = st.geo.look(position(p.tx_node, p.start_us), jd(p.start_us));
+    el = la.elevation_rad * orbit::kRadToDeg;
+    range_km = la.range_m / 1e3;
+  }
+  const std::string from = from_sat ? names_[p.tx_node] : stations_[p.tx_node - n_nodes_]->spec.name;
+  if (from_sat) ++st.sum.heard_from[p.tx_node].second;
+  log_(at_us, st.log_index, st.spec.name, "radio",
+       "rx uhf from=" + from + " bytes=" + std::to_string(p.payload.size()) + " rssi_dbm=" + fmt(rssi, 1) +
+           " snr_db=" + fmt(snr, 1) + " crc=" + (crc_ok ? "ok" : "error") + " el_deg=" + fmt(el, 1) +
+           " range_km=" + fmt(range_km, 1));
+  connect_late(st, at_us);
+  if (!st.link.connected()) return;
+  station_exchange(st,
+                   json{{"type", "rx"},
+                        {"t_us", at_us},
+                        {"station", st.spec.name},
+                        {"rssi_dbm", std::round(rssi * 100) / 100},
+                        {"snr_db", std::round(snr * 100) / 100},
+                        {"crc_ok", crc_ok},
+                        {"freq_hz", p.frequency_hz},
+                        {"hex", to_hex(p.payload)},
+                        {"truth", {{"node", from}, {"elevation_deg", std::round(el * 100) / 100},
+                                   {"range_km", std::round(range_km * 10) / 10}}}},
+                   at_us);
+}
+
+void RfWorld::station_exchange(Station& st, const json& msg, uint64_t t_us) {
+  std::vector<GroundToolLink::TxRequest> txs;
+  std::string why;
+  const bool ok = st.link.exchange(msg, st.spec.reply_timeout_s, txs, why);
+  for (const GroundToolLink::TxRequest& tx : txs) station_send(st, tx, t_us);
+  if (!ok) {
+    log_(t_us, st.log_index, st.spec.name, "ground", "tool " + why);
+    std::fprintf(stderr, "swarmsat-sim: ground station %s: tool %s; going on without it\n", st.spec.name.c_str(),
+                 why.c_str());
+    st.sum.tool_connected = false;
+    st.spec.tool = "none";  // no reconnection: the run stays reproducible from here on
+    st.next_tick_us = kNever;
+  }
+}
+
+void RfWorld::station_send(Station& st, const GroundToolLink::TxRequest& tx, uint64_t t_us) {
+  json refused = {{"type", "refused"}, {"id", tx.id}};
+  size_t queued = 0;
+  for (const auto& w : st.tx_windows) queued += w.second > t_us;
+  if (!tx.error.empty() || queued >= kMaxQueuedTx) {
+    ++st.sum.refused;
+    refused["reason"] = tx.error.empty() ? "queue_full" : tx.error;
+    st.link.notify(refused);
+    return;
+  }
+  const rf::LoraAirParams air = station_air(st.spec);
+  const uint64_t toa = rf::lora_time_on_air_us(air, tx.bytes.size());
+  uint64_t start = std::max(t_us + static_cast<uint64_t>(std::llround(tx.delay_ms * 1000.0)), channel_.now_us());
+  // Half duplex: after every transmission already scheduled that it would overlap.
+  for (bool moved = true; moved;) {
+    moved = false;
+    for (const auto& w : st.tx_windows)
+      if (start <= w.second && start + toa >= w.first) {
+        start = w.second + 1;
+        moved = true;
+      }
+  }
+  std::erase_if(st.tx_windows, [&](const auto& w) { return w.second < channel_.now_us(); });
+  const uint64_t end = channel_.start_tx(st.id, start, st.spec.frequency_hz, air, st.spec.tx_power_dbm, tx.bytes);
+  channel_.set_rx(st.id, st.spec.frequency_hz, st.spec.spreading_factor, st.spec.bandwidth_hz, true, end);
+  st.tx_windows.emplace_back(start, end);
+  ++st.sum.sent;
+  log_(start, st.log_index, st.spec.name, "radio",
+       "tx uhf bytes=" + std::to_string(tx.bytes.size()) + " toa_us=" + std::to_string(end - start) +
+           " hex=" + to_hex(tx.bytes));
+  json sent = {{"type", "sent"}, {"t_us", start}, {"end_us", end}};
+  if (tx.id >= 0) sent["id"] = tx.id;
+  station_exchange(st, sent, start);
+}
+
+void RfWorld::finish(uint64_t t_us) {
+  for (auto& sp : stations_) {
+    if (!sp->link.connected()) continue;
+    sp->link.notify(json{{"type", "end"}, {"t_us", t_us}});
+    sp->link.close();
+  }
+}
+
+std::vector<StationSummary> RfWorld::station_summaries() const {
+  std::vector<StationSummary> v;
+  for (const auto& st : stations_) v.push_back(st->sum);
+  return v;
+}
+
+}  // namespace swarmsat::sim
