@@ -312,6 +312,8 @@ const SimSummary& Simulator::run() {
     const rf::RfChannel& c = rf_->channel();
     summary_.rf = {c.transmissions(), c.receptions_ok(), c.receptions_crc_error(), c.lost_collision(),
                    c.lost_half_duplex()};
+    for (auto& np : nodes_)
+      np->sum.radio_not_listening = static_cast<uint32_t>(c.not_listening(static_cast<rf::NodeId>(np->index)));
   }
   summary_.scenario = scenario_.name;
   summary_.seed = scenario_.seed;

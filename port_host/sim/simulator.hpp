@@ -54,7 +54,8 @@ struct NodeSummary {
   uint32_t radio_tx = 0;  // packets the node's radios transmitted
   uint32_t radio_rx = 0;  // packets put into its radio by the RF channel
   uint32_t radio_rx_crc_errors = 0;
-  uint32_t radio_missed = 0;  // reached the antenna while the chip could not take it
+  uint32_t radio_missed = 0;  // reached the chip while it could not take it
+  uint32_t radio_not_listening = 0;  // in reach while the radio was not listening (channel)
   int exit_code = -1;
   bool clean_shutdown = false;
   uint64_t requests = 0, waits = 0, wire_errors = 0;

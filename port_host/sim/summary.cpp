@@ -45,9 +45,9 @@ std::string format_summary(const SimSummary& s) {
     o << buf;
   }
   for (const NodeSummary& n : s.nodes)
-    if (n.radio_rx || n.radio_missed) {
-      std::snprintf(buf, sizeof(buf), "%-12s uhf_rx %u (crc errors %u), missed while not listening %u\n",
-                    n.name.c_str(), n.radio_rx, n.radio_rx_crc_errors, n.radio_missed);
+    if (n.radio_rx || n.radio_missed || n.radio_not_listening) {
+      std::snprintf(buf, sizeof(buf), "%-12s uhf_rx %u (crc errors %u), in reach while not listening %u\n",
+                    n.name.c_str(), n.radio_rx, n.radio_rx_crc_errors, n.radio_not_listening + n.radio_missed);
       o << buf;
     }
   for (const StationSummary& st : s.stations) {
@@ -90,6 +90,7 @@ std::string summary_json(const SimSummary& s) {
     jn["radio_rx"] = n.radio_rx;
     jn["radio_rx_crc_errors"] = n.radio_rx_crc_errors;
     jn["radio_missed"] = n.radio_missed;
+    jn["radio_not_listening"] = n.radio_not_listening;
     jn["exit_code"] = n.exit_code;
     jn["clean_shutdown"] = n.clean_shutdown;
     jn["requests"] = n.requests;

@@ -166,8 +166,11 @@ void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb) {
       ++lost_half_duplex_;
       continue;
     }
-    if (!listening_throughout(rx, pd.arrive_us, pd.at_us, pkt)) continue;
     if (path_ && !path_(pkt.tx_node, pd.rx, pkt.start_us)) continue;
+    if (!listening_throughout(rx, pd.arrive_us, pd.at_us, pkt)) {
+      ++rx.not_listening;  // in reach, but the receiver was off, elsewhere or late
+      continue;
+    }
 
     const double rssi = rx_power_dbm(pkt, pd.rx, pd.distance_m);
     const double snr = snr_db(rssi, noise_floor_dbm(pkt.air.bandwidth_hz, rx.fe.noise_figure_db));

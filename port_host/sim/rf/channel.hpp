@@ -126,6 +126,12 @@ class RfChannel {
   uint64_t receptions_crc_error() const { return rx_crc_error_; }
   uint64_t lost_collision() const { return lost_collision_; }
   uint64_t lost_half_duplex() const { return lost_half_duplex_; }
+  // Packets in reach of a node (a path existed) that it did not hear whole
+  // because it was not listening on their carrier and modulation throughout.
+  uint64_t not_listening(NodeId node) const {
+    auto it = nodes_.find(node);
+    return it == nodes_.end() ? 0 : it->second.not_listening;
+  }
 
  private:
   struct RxState {
@@ -140,6 +146,7 @@ class RfChannel {
     uint64_t tx_seq = 0;
     std::vector<RxState> rx_history;               // increasing since_us
     std::vector<std::pair<uint64_t, uint64_t>> tx_windows;  // [start, end] of own TX
+    uint64_t not_listening = 0;
   };
   struct Tx {
     RfPacket packet;
