@@ -1,6 +1,6 @@
 # The front door. Every target first installs what is missing from Debian's
 # packages (scripts/install-deps: quiet when all is there).
-SCENARIO ?= scenarios/vr3x-heartbeat.json
+SCENARIO ?= scenarios/vr3x.json
 OUT      ?= out/$(basename $(notdir $(SCENARIO)))
 SIMFLAGS ?=
 
@@ -31,7 +31,7 @@ test-asan: deps
 
 # The flight image: swarmsat-samd51.elf/.bin, map and size report vs budget.
 flight: deps
-	@cmake --preset samd51 >/dev/null
+	@cmake --preset samd51 -DSWARMSAT_ALLOW_TEST_KEY=ON >/dev/null
 	@cmake --build --preset samd51
 
 # The Cortex-M4F image for QEMU mps2-an386, and its boot tests alone.

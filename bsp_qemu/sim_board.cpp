@@ -15,7 +15,8 @@ SimBoard::SimBoard(hal::wire::Link& link, const hal::wire::HelloAck& ack)
       uhf_dio0_(link, hal::wire::board::kUhfDio0Pin, hal::wire::board::kEventUhfDio0),
       uhf_{uhf_spi_, uhf_reset_, uhf_dio0_},
       board_{clock_,    power_, console_,  nvm_, kBootRecordBase,
-             watchdog_, reset_, battery_, kBatteryDividerMilli, &uhf_},
+             watchdog_, reset_, battery_, kBatteryDividerMilli, &uhf_,
+             &nvm_,     hal::wire::board::kNvmCommandStoreBase},
       config_{},
       parsed_(app::parse_config(ack.config, config_, name_, sizeof(name_))) {}
 

@@ -5,3 +5,4 @@ add_subdirectory(bsp_samd51)
 add_subdirectory(qemu)  # defines SWARMSAT_AN386_ELF when the cross toolchain is there
 add_subdirectory(sim)
 add_subdirectory(lint)
+add_subdirectory(ground)

@@ -1,5 +1,6 @@
 #include "firmware/app/app.hpp"
 
+#include "firmware/app/command_key.hpp"
 #include "firmware/core/invariant.hpp"
 
 namespace swarmsat::app {
@@ -16,6 +17,11 @@ App::App(const Board& board, const AppConfig& cfg)
   if (board_.uhf) {
     uhf_.emplace(board_.uhf->spi, board_.uhf->reset, board_.uhf->dio0, board_.clock);
     beacon_.emplace(*uhf_, sched_, *this, tlm_, record_.boot_count, cfg_, console_);
+    const comms::KeyRef key = cfg_.command_key.data ? cfg_.command_key : command_key();
+    hal::Storage& store = board_.command_store ? *board_.command_store : no_command_store_;
+    commands_.emplace(key, store, board_.command_store_base, cfg_.satellite_id, *this);
+    beacon_->set_uplink_sink(&*commands_);
+    beacon_->set_command_counters(&commands_->authenticator());
   }
   core::Task* const tasks[kTaskCount] = {&health_, &mode_task_, &heartbeat_,
                                          beacon_ ? &*beacon_ : nullptr};
@@ -45,7 +51,9 @@ void App::apply_task_rates(Mode m) {
   for (uint8_t t = 0; t < kTaskCount; ++t) {
     if (ids_[t] == kNoTask) continue;
     const uint32_t p = period_us(m, static_cast<TaskIndex>(t));
-    if (p != sched_.period_us(ids_[t])) sched_.set_periodic(ids_[t], p);
+    const uint32_t phase =
+        t == kTaskBeacon && p != 0 ? static_cast<uint32_t>(uint64_t{cfg_.beacon_offset_s} * 1000000 % p) : 0;
+    if (p != sched_.period_us(ids_[t])) sched_.set_periodic(ids_[t], p, phase);
     sched_.set_enabled(ids_[t], p != 0);
   }
 }
@@ -97,6 +105,15 @@ void App::boot() {
   console_.line(w);
 
   enter_mode(first, why);
+
+  // The used-up command sequences, before the first window can open.
+  if (commands_) (void)commands_->load();
+  // A satellite must never fly on the public test key: say so at every boot.
+  if (!cfg_.command_key.data && command_key_is_test_key()) {
+    LineWriter<64> k;
+    k.str("KEY test").kv("node", cfg_.name);
+    console_.line(k);
+  }
 }
 
 // Entry and exit actions, the behaviour half of the mode table. Later issues
@@ -148,6 +165,57 @@ Status App::request_mode(Mode to, ModeReason why) {
   }
   enter_mode(to, why);
   return Status::ok;
+}
+
+Status App::set_parameter(comms::ParamId id, uint32_t value) {
+  switch (id) {
+    case comms::ParamId::beacon_period_s: {
+      cfg_.beacon_period_s = value;
+      const core::TaskId b = ids_[kTaskBeacon];
+      if (b == kNoTask) return Status::ok;
+      const uint32_t p = period_us(mode_, kTaskBeacon);
+      const uint32_t old = sched_.period_us(b);
+      if (p == 0 || p == old) return Status::ok;  // this mode's beacon rate is fixed
+      // Anchor the new grid on the beacon whose window this command came in,
+      // so the next beacon goes one new period after it: never inside the
+      // window still open (window max 20 s < period min 30 s).
+      const uint64_t next = sched_.next_due(b);
+      const uint64_t last = (old != 0 && next != core::Scheduler::kNever && next >= old)
+                                ? next - old
+                                : board_.clock.now_us();
+      sched_.set_periodic(b, p, static_cast<uint32_t>(last % p));
+      return Status::ok;
+    }
+    case comms::ParamId::window_length_s:
+      cfg_.command_window_s = value;  // read when the next window opens
+      return Status::ok;
+  }
+  return Status::invalid_argument;
+}
+
+void App::fill_snapshot(comms::TelemetrySnapshot& s) const {
+  s.mode = static_cast<uint8_t>(mode_);
+  s.mode_reason = static_cast<uint8_t>(reason_);
+  s.reset_cause = static_cast<uint8_t>(record_.reset_cause);
+  s.boot_count = record_.boot_count;
+  s.battery_mv = tlm_.battery_mv;
+  s.total_overruns = sched_.total_overruns();
+  s.cpu_permille = comms::saturate_u16(tlm_.cpu_permille);
+  s.beacon_period_s = comms::saturate_u16(cfg_.beacon_period_s);
+  s.window_length_s = comms::saturate_u16(cfg_.command_window_s);
+  if (beacon_) {
+    s.beacons_sent = beacon_->stats().sent;
+    s.last_uplink_rssi_dbm = static_cast<int16_t>(beacon_->stats().last_uplink_rssi_dbm);
+  }
+}
+
+void App::commanded_reset() {
+  record_.clean_shutdown = true;
+  persist();
+  LineWriter<80> w;
+  w.str("REBOOT").kv("node", cfg_.name).kv("reason", "ground_command");
+  console_.line(w);
+  board_.reset.reset_now();
 }
 
 void App::shutdown() {

@@ -7,6 +7,7 @@
 
 #include "firmware/app/board.hpp"
 #include "firmware/app/boot_record.hpp"
+#include "firmware/app/command_handler.hpp"
 #include "firmware/app/console.hpp"
 #include "firmware/app/mode_control.hpp"
 #include "firmware/app/selftest.hpp"
@@ -28,7 +29,7 @@ struct RunOutcome {
   int exit_code() const { return !selftest_passed ? 3 : (clean_shutdown ? 0 : 4); }
 };
 
-class App final : public ModeControl {
+class App final : public CommandPlant {
  public:
   App(const Board& board, const AppConfig& cfg);
   App(const App&) = delete;
@@ -49,6 +50,16 @@ class App final : public ModeControl {
   uint64_t mode_entered_us() const override { return mode_entered_us_; }
   Status request_mode(Mode to, ModeReason why) override;
 
+  // Ground commands (CommandPlant): parameters live in the App's own cfg_.
+  // beacon_period_s re-grids the beacon task at once (from the beacon of the
+  // window the command came in, in the modes whose beacon period is the
+  // configured one); window_length_s applies from the next window.
+  Status set_parameter(comms::ParamId id, uint32_t value) override;
+  void fill_snapshot(comms::TelemetrySnapshot& s) const override;
+  // Marks the boot record clean (a reset the ground asked for is not an
+  // unexpected one: the next boot resumes the mode), then resets the board.
+  void commanded_reset() override;
+
   const BootRecord& boot_record() const { return record_; }
   const SelfTestResult& selftest() const { return selftest_; }
   const Telemetry& telemetry() const { return tlm_; }
@@ -56,6 +67,10 @@ class App final : public ModeControl {
   core::TaskId task_id(TaskIndex t) const { return ids_[t]; }
   // The beacon task, when the board has a UHF radio.
   const tasks::BeaconTask* beacon() const { return beacon_ ? &*beacon_ : nullptr; }
+  // The ground-command handler, when the board has a UHF radio.
+  const CommandHandler* commands() const { return commands_ ? &*commands_ : nullptr; }
+  CommandHandler* commands() { return commands_ ? &*commands_ : nullptr; }
+  const AppConfig& config() const { return cfg_; }
   static constexpr core::TaskId kNoTask = 0xFF;
   uint32_t refused_transitions() const { return refused_transitions_; }
 
@@ -89,6 +104,8 @@ class App final : public ModeControl {
   tasks::HeartbeatTask heartbeat_;
   std::optional<drivers::Sx1276> uhf_;        // only on boards with the radio
   std::optional<tasks::BeaconTask> beacon_;
+  NoCommandStorage no_command_store_;
+  std::optional<CommandHandler> commands_;
   core::TaskId ids_[kTaskCount] = {};
 };
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 
+#include "firmware/comms/command_frame.hpp"
 #include "hal/adc.hpp"
 #include "hal/clock.hpp"
 #include "hal/gpio.hpp"
@@ -33,6 +34,11 @@ struct Board {
   hal::AdcChannel& battery_adc;   // the battery through its divider
   uint32_t battery_divider_milli; // battery volts per pin volt, x1000 (PyCubed: 426/110)
   const UhfRadioPins* uhf = nullptr;  // absent: no beacon, no commands
+  // Two erase units from command_store_base hold the last accepted command
+  // sequence (separate from the boot record's). Absent: every authentic
+  // command is refused with storage_error (no replay protection, no commands).
+  hal::Storage* command_store = nullptr;
+  uint32_t command_store_base = 0;
 };
 
 struct AppConfig {
@@ -46,7 +52,13 @@ struct AppConfig {
   bool inject_selftest_fault = false;  // test hook: proves a failing POST is noticed
   uint8_t satellite_id = 0x3A;         // beacon source id (V-R3x: 0x3A..0x3C)
   uint32_t beacon_period_s = 30;
+  // The beacon's slot in its period (beacons at offset + k * period): a swarm
+  // gives each satellite its own, so beacons and windows do not overlap.
+  uint32_t beacon_offset_s = 0;
   uint32_t command_window_s = 10;      // listening after each beacon
+  // The key ground commands are authenticated with; empty: the build's key
+  // (app::command_key(), from SWARMSAT_COMMAND_KEY_FILE).
+  comms::KeyRef command_key{};
 };
 
 }  // namespace swarmsat::app

@@ -79,6 +79,9 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
     } else if (same(key, klen, "beacon_period_s")) {
       ok = parse_u32(val, vlen, n) && n >= 5 && n <= kMaxPeriodS;
       if (ok) cfg.beacon_period_s = n;
+    } else if (same(key, klen, "beacon_offset_s")) {
+      ok = parse_u32(val, vlen, n) && n <= kMaxPeriodS;
+      if (ok) cfg.beacon_offset_s = n;
     } else if (same(key, klen, "command_window_s")) {
       ok = parse_u32(val, vlen, n) && n <= 60;
       if (ok) cfg.command_window_s = n;

@@ -95,6 +95,8 @@ void encode_summary(const Summary& sm, uint8_t* base) {
     case SummaryKind::range: encode_fields(kRangeFields, sm.range, base); break;
     case SummaryKind::crosslink: encode_fields(kCrosslinkFields, sm.crosslink, base); break;
     case SummaryKind::gps: encode_fields(kGpsFields, sm.gps, base); break;
+    case SummaryKind::health: encode_fields(kHealthFields, sm.health, base); break;
+    case SummaryKind::commands: encode_fields(kCommandFields, sm.commands, base); break;
     case SummaryKind::raw:
       for (size_t i = 0; i < kBeaconSummarySize; ++i) base[i] = sm.raw[i];
       break;
@@ -109,6 +111,8 @@ void decode_summary(const uint8_t* base, Summary& sm) {
     case SummaryKind::range: decode_fields(kRangeFields, base, sm.range); break;
     case SummaryKind::crosslink: decode_fields(kCrosslinkFields, base, sm.crosslink); break;
     case SummaryKind::gps: decode_fields(kGpsFields, base, sm.gps); break;
+    case SummaryKind::health: decode_fields(kHealthFields, base, sm.health); break;
+    case SummaryKind::commands: decode_fields(kCommandFields, base, sm.commands); break;
     case SummaryKind::raw: break;
   }
 }
@@ -146,6 +150,22 @@ Summary Summary::of(const GpsSummary& g) {
   s.kind = SummaryKind::gps;
   s.selector = kSelectorGps;
   s.gps = g;
+  return s;
+}
+
+Summary Summary::of(const HealthSummary& h) {
+  Summary s;
+  s.kind = SummaryKind::health;
+  s.selector = kSelectorHealth;
+  s.health = h;
+  return s;
+}
+
+Summary Summary::of(const CommandSummary& c) {
+  Summary s;
+  s.kind = SummaryKind::commands;
+  s.selector = kSelectorCommands;
+  s.commands = c;
   return s;
 }
 

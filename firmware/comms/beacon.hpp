@@ -31,6 +31,9 @@ inline constexpr uint8_t kSelectorRangeLast = 0x3C;
 inline constexpr uint8_t kSelectorCrosslinkFirst = 0xFA;
 inline constexpr uint8_t kSelectorCrosslinkLast = 0xFC;
 inline constexpr uint8_t kSelectorGps = 0xA8;
+// Ours (selectors the flown layout leaves free), alternating beacon by beacon.
+inline constexpr uint8_t kSelectorHealth = 0x48;    // 'H'
+inline constexpr uint8_t kSelectorCommands = 0x43;  // 'C'
 
 // Packet byte 20, bits 7..5. Values 4, 5 and 7 are not named by the flown
 // layout; they decode to the numeric value and re-encode unchanged.
@@ -62,7 +65,28 @@ struct GpsSummary {  // selector 0xA8
   double ecef_z_km = 0;
 };
 
-enum class SummaryKind : uint8_t { radiation, range, crosslink, gps, raw };
+// Ours: the scheduler's health, so a ground station sees overruns and load.
+struct HealthSummary {  // selector 0x48 'H'
+  uint32_t overruns = 0;      // u16, saturates: every task's missed slots since boot
+  uint32_t cpu_permille = 0;  // u16, saturates: busy time / uptime
+  uint32_t worst_run_us = 0;  // u32: the longest run of any task
+  uint32_t mode = 0;          // u8: app::Mode
+};
+// Ours: the ground-command path (DESIGN.md §7: rejections are beaconed),
+// counts since boot by comms::Reject, each a u8 that saturates.
+struct CommandSummary {  // selector 0x43 'C'
+  uint32_t malformed = 0;
+  uint32_t wrong_satellite = 0;
+  uint32_t bad_tag = 0;
+  uint32_t replay = 0;
+  uint32_t unknown_command = 0;
+  uint32_t bad_length = 0;
+  uint32_t out_of_bounds = 0;
+  uint32_t storage_error = 0;
+  uint32_t accepted = 0;
+};
+
+enum class SummaryKind : uint8_t { radiation, range, crosslink, gps, raw, health, commands };
 
 // Which summary a selector announces; raw for selectors we do not know.
 constexpr SummaryKind summary_kind_for(uint8_t selector) {
@@ -71,6 +95,8 @@ constexpr SummaryKind summary_kind_for(uint8_t selector) {
   if (selector >= kSelectorCrosslinkFirst && selector <= kSelectorCrosslinkLast)
     return SummaryKind::crosslink;
   if (selector == kSelectorGps) return SummaryKind::gps;
+  if (selector == kSelectorHealth) return SummaryKind::health;
+  if (selector == kSelectorCommands) return SummaryKind::commands;
   return SummaryKind::raw;
 }
 
@@ -85,6 +111,8 @@ struct Summary {
   RangeSummary range{};
   CrosslinkSummary crosslink{};
   GpsSummary gps{};
+  HealthSummary health{};
+  CommandSummary commands{};
   uint8_t raw[kBeaconSummarySize] = {};
 
   // The other satellite of a range or crosslink summary, else 0.
@@ -97,6 +125,8 @@ struct Summary {
   static Summary ranging_with(uint8_t peer_id, const RangeSummary& r);  // peer 0x3A..0x3C
   static Summary crosslink_with(uint8_t peer_id, const CrosslinkSummary& c);  // peer 0x3A..0x3C
   static Summary of(const GpsSummary& g);
+  static Summary of(const HealthSummary& h);
+  static Summary of(const CommandSummary& c);
   static Summary unknown(uint8_t selector, const uint8_t bytes[kBeaconSummarySize]);
 };
 
@@ -307,6 +337,24 @@ inline constexpr FieldSpec<GpsSummary> kGpsFields[] = {
     schema::scaled("gps.ecef_x_km", 3, 2, &GpsSummary::ecef_x_km, schema::kEcefScale, schema::kEcefAdd),
     schema::scaled("gps.ecef_y_km", 5, 2, &GpsSummary::ecef_y_km, schema::kEcefScale, schema::kEcefAdd),
     schema::scaled("gps.ecef_z_km", 7, 2, &GpsSummary::ecef_z_km, schema::kEcefScale, schema::kEcefAdd),
+};
+
+inline constexpr FieldSpec<HealthSummary> kHealthFields[] = {
+    schema::bytes("health.overruns", 0, 2, &HealthSummary::overruns),
+    schema::bytes("health.cpu_permille", 2, 2, &HealthSummary::cpu_permille),
+    schema::bytes("health.worst_run_us", 4, 4, &HealthSummary::worst_run_us),
+    schema::bytes("health.mode", 8, 1, &HealthSummary::mode),
+};
+inline constexpr FieldSpec<CommandSummary> kCommandFields[] = {
+    schema::bytes("commands.malformed", 0, 1, &CommandSummary::malformed),
+    schema::bytes("commands.wrong_satellite", 1, 1, &CommandSummary::wrong_satellite),
+    schema::bytes("commands.bad_tag", 2, 1, &CommandSummary::bad_tag),
+    schema::bytes("commands.replay", 3, 1, &CommandSummary::replay),
+    schema::bytes("commands.unknown_command", 4, 1, &CommandSummary::unknown_command),
+    schema::bytes("commands.bad_length", 5, 1, &CommandSummary::bad_length),
+    schema::bytes("commands.out_of_bounds", 6, 1, &CommandSummary::out_of_bounds),
+    schema::bytes("commands.storage_error", 7, 1, &CommandSummary::storage_error),
+    schema::bytes("commands.accepted", 8, 1, &CommandSummary::accepted),
 };
 
 // ---------------------------------------------------------------------------

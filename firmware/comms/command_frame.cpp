@@ -94,38 +94,58 @@ void derive_ack_key(KeyRef key, uint8_t out[32]) {
   hmac_sha256(key.data, key.len, kAckLabel, sizeof(kAckLabel), out);
 }
 
-Result<size_t> encode_ack(const AckFrame& ack, KeyRef key, uint8_t* out, size_t cap) {
-  if (!key_ok(key)) return Status::invalid_argument;
-  if (out == nullptr || cap < kAckSize) return Status::overflow;
-  uint8_t frame[kAckSize];
+Result<size_t> encode_reply(const AckFrame& ack, const uint8_t* data, size_t n, KeyRef key,
+                            uint8_t* out, size_t cap) {
+  if (n > kReplyMaxData || (n > 0 && data == nullptr) || !key_ok(key))
+    return Status::invalid_argument;
+  const size_t total = kReplyMinSize + n;
+  if (out == nullptr || cap < total) return Status::overflow;
+  uint8_t frame[kReplyMaxSize];
   frame[0] = ack.satellite_id;
   frame[1] = ack.command_id;
   put_be32(frame + 2, ack.sequence);
   frame[6] = ack.result;
+  for (size_t i = 0; i < n; ++i) frame[kReplyHeaderSize + i] = data[i];
+  const size_t signed_len = kReplyHeaderSize + n;
   uint8_t ack_key[kHmacSha256TagSize];
   derive_ack_key(key, ack_key);
-  const Status s =
-      hmac_sha256_truncated(ack_key, sizeof(ack_key), frame, 7, frame + 7, kCommandTagSize);
+  const Status s = hmac_sha256_truncated(ack_key, sizeof(ack_key), frame, signed_len,
+                                         frame + signed_len, kCommandTagSize);
   wipe(ack_key, sizeof(ack_key));
   if (s != Status::ok) return s;
-  for (size_t i = 0; i < kAckSize; ++i) out[i] = frame[i];
-  return kAckSize;
+  for (size_t i = 0; i < total; ++i) out[i] = frame[i];
+  return total;
+}
+
+Result<ReplyFrame> verify_reply(const uint8_t* bytes, size_t len, KeyRef key) {
+  if (bytes == nullptr || len < kReplyMinSize || len > kReplyMaxSize || !key_ok(key))
+    return Status::invalid_argument;
+  const size_t signed_len = len - kCommandTagSize;
+  uint8_t ack_key[kHmacSha256TagSize];
+  derive_ack_key(key, ack_key);
+  const bool good = hmac_sha256_verify(ack_key, sizeof(ack_key), bytes, signed_len,
+                                       bytes + signed_len, kCommandTagSize);
+  wipe(ack_key, sizeof(ack_key));
+  if (!good) return Status::crc_error;
+  ReplyFrame r;
+  r.ack.satellite_id = bytes[0];
+  r.ack.command_id = bytes[1];
+  r.ack.sequence = get_be32(bytes + 2);
+  r.ack.result = bytes[6];
+  r.data_len = static_cast<uint8_t>(signed_len - kReplyHeaderSize);
+  for (size_t i = 0; i < r.data_len; ++i) r.data[i] = bytes[kReplyHeaderSize + i];
+  return r;
+}
+
+Result<size_t> encode_ack(const AckFrame& ack, KeyRef key, uint8_t* out, size_t cap) {
+  return encode_reply(ack, nullptr, 0, key, out, cap);
 }
 
 Result<AckFrame> verify_ack(const uint8_t* bytes, size_t len, KeyRef key) {
   if (bytes == nullptr || len != kAckSize || !key_ok(key)) return Status::invalid_argument;
-  uint8_t ack_key[kHmacSha256TagSize];
-  derive_ack_key(key, ack_key);
-  const bool good =
-      hmac_sha256_verify(ack_key, sizeof(ack_key), bytes, 7, bytes + 7, kCommandTagSize);
-  wipe(ack_key, sizeof(ack_key));
-  if (!good) return Status::crc_error;
-  AckFrame a;
-  a.satellite_id = bytes[0];
-  a.command_id = bytes[1];
-  a.sequence = get_be32(bytes + 2);
-  a.result = bytes[6];
-  return a;
+  const Result<ReplyFrame> r = verify_reply(bytes, len, key);
+  if (!r.ok()) return r.status();
+  return r.value().ack;
 }
 
 }  // namespace swarmsat::comms

@@ -11,10 +11,13 @@
 //   7..    n argument bytes
 //   7+n..  tag: HMAC-SHA-256(key, bytes 0 .. 7+n-1), leftmost 16 bytes
 //
-// Ack frame (23 bytes): satellite id, command id, accepted sequence (u32 BE),
-// result code, tag = leftmost 16 bytes of HMAC-SHA-256(ack_key, bytes 0..6),
-// where ack_key = HMAC-SHA-256(key, "swarmsat ack v1"), so that an ack can
-// never be passed off as a command signed with the same key.
+// Reply frame (7 + n + 16 bytes, n <= 64): satellite id, command id, accepted
+// sequence (u32 BE), result code, n data bytes, tag = leftmost 16 bytes of
+// HMAC-SHA-256(ack_key, every byte before the tag), where ack_key =
+// HMAC-SHA-256(key, "swarmsat ack v1"), so that a reply can never be passed
+// off as a command signed with the same key. n is implied by the frame length
+// (the tag is always the last 16 bytes). A reply without data is the 23-byte
+// ack.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -29,6 +32,10 @@ inline constexpr size_t kCommandTagSize = 16;
 inline constexpr size_t kCommandMinFrameSize = kCommandHeaderSize + kCommandTagSize;  // 23
 inline constexpr size_t kCommandMaxFrameSize = kCommandMinFrameSize + kCommandMaxArgs;  // 87
 inline constexpr size_t kAckSize = 7 + kCommandTagSize;                                  // 23
+inline constexpr size_t kReplyHeaderSize = 7;
+inline constexpr size_t kReplyMaxData = 64;
+inline constexpr size_t kReplyMinSize = kAckSize;                                         // 23
+inline constexpr size_t kReplyMaxSize = kReplyMinSize + kReplyMaxData;                    // 87
 // Keys shorter than this are refused by encode/verify (DESIGN.md §7: the tag
 // is only as strong as the key).
 inline constexpr size_t kCommandMinKeySize = 16;
@@ -81,7 +88,7 @@ constexpr size_t command_signed_length(uint8_t arg_len) { return kCommandHeaderS
 
 // --------------------------------------------------------------------- acks
 
-// Result codes carried by an ack.
+// Result codes carried by an ack or reply.
 enum class AckResult : uint8_t {
   executed = 0,  // the command was accepted and acted on
   refused = 1,   // accepted (sequence consumed) but the action was refused,
@@ -99,12 +106,33 @@ struct AckFrame {
 // Derives the ack key: HMAC-SHA-256(key, "swarmsat ack v1"), 32 bytes.
 void derive_ack_key(KeyRef key, uint8_t out[32]);
 
-// Writes the 23-byte signed ack. invalid_argument for a key shorter than
-// 16 bytes, overflow when cap < 23.
+// Writes the 23-byte signed ack (a reply without data). invalid_argument for
+// a key shorter than 16 bytes, overflow when cap < 23.
 Result<size_t> encode_ack(const AckFrame& ack, KeyRef key, uint8_t* out, size_t cap);
 
-// Checks length and tag (constant time). invalid_argument for a wrong length
-// or short key, crc_error for a tag that does not match.
+// Checks length (exactly 23) and tag (constant time). invalid_argument for a
+// wrong length or short key, crc_error for a tag that does not match.
 Result<AckFrame> verify_ack(const uint8_t* bytes, size_t len, KeyRef key);
+
+// -------------------------------------------------------------------- replies
+
+// A reply: the ack fields plus what the command returns (a telemetry
+// snapshot), 0..64 bytes.
+struct ReplyFrame {
+  AckFrame ack;
+  uint8_t data_len = 0;
+  uint8_t data[kReplyMaxData] = {};
+};
+
+// Writes the signed reply, 23 + n bytes; n == 0 gives exactly encode_ack's
+// bytes. invalid_argument for n > 64, data null with n > 0, or a key shorter
+// than 16 bytes; overflow when cap < 23 + n. out is untouched on failure.
+Result<size_t> encode_reply(const AckFrame& ack, const uint8_t* data, size_t n, KeyRef key,
+                            uint8_t* out, size_t cap);
+
+// Checks length (23..87) and tag (constant time); the data is everything
+// between byte 7 and the tag. invalid_argument for a wrong length or short
+// key, crc_error for a tag that does not match.
+Result<ReplyFrame> verify_reply(const uint8_t* bytes, size_t len, KeyRef key);
 
 }  // namespace swarmsat::comms

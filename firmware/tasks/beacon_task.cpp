@@ -3,9 +3,11 @@
 namespace swarmsat::tasks {
 namespace {
 
-// Our own rotating summary (a selector the flown layout leaves free): the
-// scheduler's health, so a ground station sees overruns and load.
-constexpr uint8_t kSelectorHealth = 0x48;  // 'H'
+// A teammate's beacon heard in our window: broadcast, beacon-sized. Not a
+// command (our commands are addressed to a satellite id, never 0xFF).
+bool is_teammate_beacon(const uint8_t* p, size_t len) {
+  return len == comms::kBeaconSize && p[0] == comms::kBeaconBroadcast;
+}
 
 // 2S Li-ion: 7.0 V empty .. 8.4 V full, linear (the power model refines it).
 double battery_percent(uint32_t mv) {
@@ -41,18 +43,33 @@ comms::Beacon BeaconTask::build(uint64_t now_us) const {
   b.battery_percent = battery_percent(tlm_.battery_mv);
   b.last_gs_rssi_dbm = stats_.last_uplink_rssi_dbm;
   b.crc_errors = stats_.uplink_crc_errors;
-  uint8_t raw[comms::kBeaconSummarySize] = {};
-  const uint32_t ovr = tlm_.total_overruns > 0xFFFF ? 0xFFFF : tlm_.total_overruns;
-  raw[0] = static_cast<uint8_t>(ovr >> 8);
-  raw[1] = static_cast<uint8_t>(ovr);
-  raw[2] = static_cast<uint8_t>(tlm_.cpu_permille >> 8);
-  raw[3] = static_cast<uint8_t>(tlm_.cpu_permille);
-  raw[4] = static_cast<uint8_t>(tlm_.worst_run_us >> 24);
-  raw[5] = static_cast<uint8_t>(tlm_.worst_run_us >> 16);
-  raw[6] = static_cast<uint8_t>(tlm_.worst_run_us >> 8);
-  raw[7] = static_cast<uint8_t>(tlm_.worst_run_us);
-  raw[8] = static_cast<uint8_t>(modes_.mode());
-  b.summary = comms::Summary::unknown(kSelectorHealth, raw);
+  // Ground-command rejections, all reasons (DESIGN.md §7: beaconed); by
+  // reason in the 'C' summary.
+  b.state_errors = auth_ ? auth_->rejections().total : 0;
+  // Two rotating summaries of ours, alternating: 'H' on even packet ids.
+  if (packet_id_ % 2 == 0) {
+    comms::HealthSummary h;
+    h.overruns = tlm_.total_overruns;
+    h.cpu_permille = tlm_.cpu_permille;
+    h.worst_run_us = tlm_.worst_run_us;
+    h.mode = static_cast<uint8_t>(modes_.mode());
+    b.summary = comms::Summary::of(h);
+  } else {
+    comms::CommandSummary c;
+    if (auth_) {
+      const comms::RejectionCounters& r = auth_->rejections();
+      c.malformed = r.of(comms::Reject::malformed);
+      c.wrong_satellite = r.of(comms::Reject::wrong_satellite);
+      c.bad_tag = r.of(comms::Reject::bad_tag);
+      c.replay = r.of(comms::Reject::replay);
+      c.unknown_command = r.of(comms::Reject::unknown_command);
+      c.bad_length = r.of(comms::Reject::bad_length);
+      c.out_of_bounds = r.of(comms::Reject::out_of_bounds);
+      c.storage_error = r.of(comms::Reject::storage_error);
+      c.accepted = auth_->accepted();
+    }
+    b.summary = comms::Summary::of(c);
+  }
   return b;
 }
 
@@ -93,6 +110,71 @@ void BeaconTask::end_window() {
   state_ = State::idle;
 }
 
+// Listens until the window's end (fixed when the window opened; a reply
+// never moves it). restart_rx after the radio left RX for a reply.
+void BeaconTask::listen_until_window_end(uint64_t now_us, bool restart_rx) {
+  if (now_us >= window_end_us_ || (restart_rx && radio_.start_rx_continuous() != Status::ok)) {
+    end_window();
+    return;
+  }
+  state_ = State::listening;
+  sched_.wait_event(id_, radio_.dio0_event(), static_cast<uint32_t>(window_end_us_ - now_us));
+}
+
+bool BeaconTask::on_packet(uint64_t now_us) {
+  uint8_t buf[255];
+  const Result<drivers::Sx1276Packet> p = radio_.read_packet(buf, sizeof(buf));
+  if (!p.ok()) {
+    if (p.status() == Status::crc_error) ++stats_.uplink_crc_errors;
+    return false;
+  }
+  const size_t len = p.value().length;
+  if (is_teammate_beacon(buf, len)) {
+    ++stats_.teammate_beacons;  // counted apart, never authenticated
+    return false;
+  }
+  ++stats_.uplinks;
+  stats_.last_uplink_rssi_dbm = static_cast<int32_t>(p.value().rssi_dbm);
+  if (sink_ == nullptr) return false;
+  const size_t n = sink_->on_uplink(buf, len, p.value().rssi_dbm, now_us, reply_, sizeof(reply_));
+  if (n == 0) return false;
+  start_reply(n, now_us);
+  return true;
+}
+
+void BeaconTask::start_reply(size_t len, uint64_t now_us) {
+  // start_tx() leaves RX itself (standby first).
+  if (!radio_.start_tx(reply_, len).ok()) {
+    ++stats_.reply_failures;
+    sink_->on_reply_done(false, now_us);
+    listen_until_window_end(now_us, true);
+    return;
+  }
+  state_ = State::replying;
+  sched_.wait_event(id_, radio_.dio0_event(), radio_.tx_timeout_us());
+}
+
+void BeaconTask::finish_reply(const core::RunContext& ctx) {
+  const Status s = radio_.finish_tx();
+  if (s == Status::busy) {
+    // Woken before TxDone: wait again, bounded by the driver's TX deadline.
+    if (ctx.reason != core::Wake::periodic) {
+      const uint64_t deadline = radio_.tx_deadline_us();
+      sched_.wait_event(id_, radio_.dio0_event(),
+                        deadline > ctx.now_us ? static_cast<uint32_t>(deadline - ctx.now_us) : 1);
+    }
+    return;
+  }
+  if (s == Status::ok) {
+    ++stats_.replies_sent;
+  } else {
+    ++stats_.reply_failures;
+    report("reply_failed", ctx.now_us, static_cast<uint32_t>(s));
+  }
+  sink_->on_reply_done(s == Status::ok, ctx.now_us);
+  listen_until_window_end(ctx.now_us, true);
+}
+
 void BeaconTask::run(const core::RunContext& ctx) {
   switch (state_) {
     case State::idle:
@@ -121,26 +203,21 @@ void BeaconTask::run(const core::RunContext& ctx) {
       return;
     }
 
-    case State::listening: {
-      if (ctx.reason == core::Wake::event) {
-        uint8_t buf[255];
-        const Result<drivers::Sx1276Packet> p = radio_.read_packet(buf, sizeof(buf));
-        if (p.ok()) {
-          ++stats_.uplinks;
-          stats_.last_uplink_rssi_dbm = static_cast<int32_t>(p.value().rssi_dbm);
-          if (sink_) sink_->on_uplink(buf, p.value().length, p.value().rssi_dbm, ctx.now_us);
-        } else if (p.status() == Status::crc_error) {
-          ++stats_.uplink_crc_errors;
-        }
-      }
-      if (ctx.now_us >= window_end_us_ || ctx.reason != core::Wake::event) {
+    case State::listening:
+      // A beacon slot that falls inside an open window (a period shortened
+      // by a mode change) is skipped; the window's wait stays armed.
+      if (ctx.reason == core::Wake::periodic) return;
+      if (ctx.reason == core::Wake::timeout) {
         end_window();
         return;
       }
-      sched_.wait_event(id_, radio_.dio0_event(),
-                        static_cast<uint32_t>(window_end_us_ - ctx.now_us));
+      // RX continuous stays in RX after a packet: only the wait is re-armed.
+      if (!on_packet(ctx.now_us)) listen_until_window_end(ctx.now_us, false);
       return;
-    }
+
+    case State::replying:
+      finish_reply(ctx);
+      return;
   }
 }
 

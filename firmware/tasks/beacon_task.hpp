@@ -1,8 +1,18 @@
 // Beacon: every beacon period (30 s, V-R3x) the 45-byte V-R3x beacon on the
-// UHF radio, then a command window (10 s) listening for uplinks. The task
-// never blocks: it starts the transmission, returns, and is woken by the
-// radio's DIO0 (TxDone, RxDone) or by its timeout. Quiet in deploy mode.
+// UHF radio, then a command window (10 s) listening for uplinks. An uplink
+// that earns a reply (an accepted command) is answered inside the window:
+// RX stops, the reply goes out, and RX resumes until the window's end, which
+// a reply never moves. The task never blocks: it starts a transmission or
+// reception, returns, and is woken by the radio's DIO0 (TxDone, RxDone) or by
+// its timeout. Quiet in deploy mode.
+//
+//   idle --period--> transmitting --TxDone--> listening --window end--> idle
+//                                              |     ^
+//                                   reply to send     TxDone / TX timeout
+//                                              v     |
+//                                              replying
 #pragma once
+#include <cstddef>
 #include <cstdint>
 
 #include "firmware/app/board.hpp"
@@ -10,6 +20,8 @@
 #include "firmware/app/mode_control.hpp"
 #include "firmware/app/telemetry.hpp"
 #include "firmware/comms/beacon.hpp"
+#include "firmware/comms/command_auth.hpp"
+#include "firmware/comms/command_frame.hpp"
 #include "firmware/core/scheduler.hpp"
 #include "firmware/drivers/sx1276/sx1276.hpp"
 
@@ -19,7 +31,14 @@ namespace swarmsat::tasks {
 // dispatch live behind it).
 class UplinkSink {
  public:
-  virtual void on_uplink(const uint8_t* data, size_t len, float rssi_dbm, uint64_t now_us) = 0;
+  // One packet heard in a window (never a teammate's beacon). Returns the
+  // length of a reply written to reply[0..reply_cap) for the radio to send
+  // now, or 0 for none (a rejected frame gets no reply).
+  virtual size_t on_uplink(const uint8_t* data, size_t len, float rssi_dbm, uint64_t now_us,
+                           uint8_t* reply, size_t reply_cap) = 0;
+  // The reply returned by the last on_uplink() has left the radio (sent) or
+  // could not be sent (TX failed to start or no TxDone by its timeout).
+  virtual void on_reply_done(bool sent, uint64_t now_us) = 0;
 
  protected:
   ~UplinkSink() = default;
@@ -29,9 +48,12 @@ struct BeaconStats {
   uint32_t sent = 0;
   uint32_t tx_failures = 0;     // start or TxDone failed / timed out
   uint32_t radio_failures = 0;  // init failed (no radio answering)
-  uint32_t uplinks = 0;         // packets heard in windows
+  uint32_t uplinks = 0;           // packets heard in windows, teammates' beacons aside
+  uint32_t teammate_beacons = 0;  // 45-byte broadcasts (byte 0 = 0xFF) heard in windows
   uint32_t uplink_crc_errors = 0;
   uint32_t windows = 0;
+  uint32_t replies_sent = 0;
+  uint32_t reply_failures = 0;   // a reply whose TX did not start or finish
   int32_t last_uplink_rssi_dbm = -137;
 };
 
@@ -47,13 +69,19 @@ class BeaconTask final : public core::Task {
   // The scheduler id of this task (for its event waits); set once by the App.
   void bind(core::TaskId id) { id_ = id; }
   void set_uplink_sink(UplinkSink* sink) { sink_ = sink; }
+  // The command counters the beacon reports (state_errors, the 'C' summary).
+  void set_command_counters(const comms::CommandAuthenticator* auth) { auth_ = auth; }
   const BeaconStats& stats() const { return stats_; }
   // The beacon as it would be sent now (pure: for tests and the ground).
   comms::Beacon build(uint64_t now_us) const;
 
  private:
-  enum class State : uint8_t { idle, transmitting, listening };
+  enum class State : uint8_t { idle, transmitting, listening, replying };
   void start_beacon(uint64_t now_us);
+  bool on_packet(uint64_t now_us);
+  void start_reply(size_t len, uint64_t now_us);
+  void finish_reply(const core::RunContext& ctx);
+  void listen_until_window_end(uint64_t now_us, bool restart_rx);
   void end_window();
   void report(const char* what, uint64_t now_us, uint32_t value);
 
@@ -65,12 +93,14 @@ class BeaconTask final : public core::Task {
   const app::AppConfig& cfg_;
   app::Console& console_;
   UplinkSink* sink_ = nullptr;
+  const comms::CommandAuthenticator* auth_ = nullptr;
   core::TaskId id_ = 0;
   State state_ = State::idle;
   bool radio_ready_ = false;
   uint32_t packet_id_ = 0;
   uint64_t window_end_us_ = 0;
   BeaconStats stats_;
+  uint8_t reply_[comms::kReplyMaxSize] = {};
 };
 
 }  // namespace swarmsat::tasks

@@ -10,6 +10,11 @@ namespace hal::wire::board {
 // Console UART and internal NVM.
 inline constexpr uint8_t kConsoleUart = 0;
 inline constexpr uint8_t kNvmStorage = 0;
+// Its layout: the boot record's two 8 KiB erase units, then the command
+// sequence store's two (the simulator's NVM is 32 KiB).
+inline constexpr uint32_t kNvmSize = 32768;
+inline constexpr uint32_t kNvmBootRecordBase = 0;
+inline constexpr uint32_t kNvmCommandStoreBase = 16384;
 inline constexpr uint8_t kBatteryAdc = 0;
 
 // UHF radio (SX1276) on SPI bus 0, chip select 0.

@@ -56,7 +56,8 @@ int run_node_on_fd(int fd) {
   cfg.name = name;
   app::parse_config(ack.config, cfg, name, sizeof(name));
 
-  const app::Board hw{clock, power, console, nvm, 0, watchdog, reset, battery, 3873, &uhf};
+  const app::Board hw{clock,   power, console, nvm, hb::kNvmBootRecordBase, watchdog,
+                      reset,   battery, 3873, &uhf, &nvm, hb::kNvmCommandStoreBase};
   auto app = std::make_unique<app::App>(hw, cfg);
   const app::RunOutcome outcome = app->run();
   const int code = link.broken() && !outcome.clean_shutdown ? 6 : outcome.exit_code();

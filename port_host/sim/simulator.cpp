@@ -44,7 +44,8 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
     n->index = i;
     n->spec = scenario_.nodes[i];
     n->seed = static_cast<uint32_t>((scenario_.seed * 1000003u + i * 7919u) & 0xFFFFFFFFu);
-    n->nvm = std::make_unique<StorageDevice>(NorGeometry{}, StorageTiming{}, n->seed);
+    n->nvm = std::make_unique<StorageDevice>(
+        NorGeometry{hal::wire::board::kNvmSize, 512, 8192}, StorageTiming{}, n->seed);
     // Battery through the PyCubed divider (316k over 110k) at ADC channel 0.
     n->adc_mv[0] = static_cast<uint32_t>(n->spec.battery_v * 1000.0 * 110.0 / 426.0 + 0.5);
     n->sum.name = n->spec.name;

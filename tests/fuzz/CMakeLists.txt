@@ -50,12 +50,35 @@ swarmsat_fuzz_freestanding(fz_wire_codec ${SWARMSAT_ROOT}/hal/wire/codec.cpp)
 swarmsat_fuzz_freestanding(fz_wire_link ${SWARMSAT_ROOT}/hal/wire/link.cpp
                            ${SWARMSAT_ROOT}/hal/wire/wire_hal.cpp)
 swarmsat_fuzz_freestanding(fz_beacon ${SWARMSAT_ROOT}/firmware/comms/beacon.cpp)
-swarmsat_fuzz_freestanding(fz_boot_record ${SWARMSAT_ROOT}/firmware/app/boot_record.cpp)
+# The boot record sits on the two-copy region (firmware/app/two_copy_region).
+swarmsat_fuzz_freestanding(fz_boot_record ${SWARMSAT_ROOT}/firmware/app/boot_record.cpp
+                           ${SWARMSAT_ROOT}/firmware/app/two_copy_region.cpp)
 swarmsat_fuzz_freestanding(fz_config_parse ${SWARMSAT_ROOT}/firmware/app/config_parse.cpp)
+# The uplink command path: frames, tables, authenticator, sequence store, replies.
+swarmsat_fuzz_freestanding(fz_commands
+  ${SWARMSAT_ROOT}/firmware/comms/command_frame.cpp
+  ${SWARMSAT_ROOT}/firmware/comms/command_table.cpp
+  ${SWARMSAT_ROOT}/firmware/comms/command_auth.cpp
+  ${SWARMSAT_ROOT}/firmware/comms/telemetry_snapshot.cpp
+  ${SWARMSAT_ROOT}/firmware/core/hmac.cpp
+  ${SWARMSAT_ROOT}/firmware/core/sha256.cpp
+  ${SWARMSAT_ROOT}/firmware/app/sequence_store.cpp
+  ${SWARMSAT_ROOT}/firmware/app/two_copy_region.cpp
+  ${SWARMSAT_ROOT}/firmware/app/modes.cpp)
 
 # The simulator's scenario reader: host code, with exceptions.
 add_library(fz_scenario OBJECT ${SWARMSAT_ROOT}/port_host/sim/scenario.cpp)
 target_link_libraries(fz_scenario PUBLIC nlohmann_json::nlohmann_json)
+
+# The ground tool's input parsing and decoder: host code, with exceptions.
+add_library(fz_ground OBJECT
+  ${SWARMSAT_ROOT}/ground/bytes.cpp
+  ${SWARMSAT_ROOT}/ground/capture.cpp
+  ${SWARMSAT_ROOT}/ground/command_spec.cpp
+  ${SWARMSAT_ROOT}/ground/decode.cpp
+  ${SWARMSAT_ROOT}/ground/key_file.cpp
+  ${SWARMSAT_ROOT}/ground/reply.cpp)
+target_link_libraries(fz_ground PUBLIC nlohmann_json::nlohmann_json)
 
 # The invariant handler (traps) and nothing else.
 add_library(fz_support OBJECT support/invariant_trap.cpp)
@@ -75,6 +98,17 @@ swarmsat_fuzz_target(beacon_decoder fz_beacon)
 swarmsat_fuzz_target(boot_record fz_boot_record)
 swarmsat_fuzz_target(config_parse fz_config_parse)
 swarmsat_fuzz_target(scenario fz_scenario)
+swarmsat_fuzz_target(command_parser fz_commands)
+swarmsat_fuzz_target(ground_decode fz_ground fz_commands fz_beacon)
+
+# Writes the seed corpora of command_parser and ground_decode (valid signed
+# frames, replies, beacons as text) without python, which CI does not have:
+#   build/fuzz/make_fuzz_corpus tests/fuzz/corpus
+# The seeds are checked in, like make_corpus.py's; rerun only to change them.
+add_executable(make_fuzz_corpus make_fuzz_corpus.cpp)
+target_link_libraries(make_fuzz_corpus PRIVATE fz_commands fz_beacon fz_support)
+target_link_options(make_fuzz_corpus PRIVATE -fsanitize=address,undefined)
+set_target_properties(make_fuzz_corpus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # The list scripts/run-fuzz runs, one name a line.
 string(REPLACE ";" "\n" _targets "${SWARMSAT_FUZZ_TARGETS}")

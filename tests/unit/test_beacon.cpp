@@ -108,6 +108,23 @@ void expect_beacon(const Beacon& a, const Beacon& e, const Tol& t) {
       EXPECT_NEAR(s.gps.ecef_y_km, x.gps.ecef_y_km, t.ecef);
       EXPECT_NEAR(s.gps.ecef_z_km, x.gps.ecef_z_km, t.ecef);
       break;
+    case SummaryKind::health:
+      EXPECT_EQ(s.health.overruns, x.health.overruns);
+      EXPECT_EQ(s.health.cpu_permille, x.health.cpu_permille);
+      EXPECT_EQ(s.health.worst_run_us, x.health.worst_run_us);
+      EXPECT_EQ(s.health.mode, x.health.mode);
+      break;
+    case SummaryKind::commands:
+      EXPECT_EQ(s.commands.malformed, x.commands.malformed);
+      EXPECT_EQ(s.commands.wrong_satellite, x.commands.wrong_satellite);
+      EXPECT_EQ(s.commands.bad_tag, x.commands.bad_tag);
+      EXPECT_EQ(s.commands.replay, x.commands.replay);
+      EXPECT_EQ(s.commands.unknown_command, x.commands.unknown_command);
+      EXPECT_EQ(s.commands.bad_length, x.commands.bad_length);
+      EXPECT_EQ(s.commands.out_of_bounds, x.commands.out_of_bounds);
+      EXPECT_EQ(s.commands.storage_error, x.commands.storage_error);
+      EXPECT_EQ(s.commands.accepted, x.commands.accepted);
+      break;
     case SummaryKind::raw:
       EXPECT_EQ(hex(s.raw, 9), hex(x.raw, 9));
       break;
@@ -337,6 +354,75 @@ Beacon unknown_expected() {
   return b;
 }
 
+// Our health summary ('H', 0x48).
+const char* kHealthHex =
+    "ff 3a 08 00"              // sat 0x3A, packet id 8 (even: 'H')
+    "03 00 00 00 ea 60"        // 4 boot 3; 5..9 time 0xEA60 = 60000 ms
+    "00 00 00 00 00 00 00 00 00"  // 10..18 zero
+    "00"                       // 19
+    "20"                       // 20 001 00000: phase cruise
+    "80 80 80 32"              // 21..23 gyro 0, 0, 0; 24 battery 50 %
+    "00 00 00 00 00 00"        // 25..30 file numbers 0
+    "48"                       // 31 selector 'H'
+    "01 02"                    // 32..33 overruns 0x0102 = 258
+    "00 15"                    // 34..35 cpu 21 permille
+    "00 00 13 88"              // 36..39 worst run 5000 us
+    "01"                       // 40 mode 1: nominal
+    "00 00 00"                 // 41 RSSI -137 dBm; 42, 43 zero
+    "df";                      // 44 XOR
+
+Beacon health_expected() {
+  Beacon b;
+  b.packet_id = 8;
+  b.boot_count = 3;
+  b.time_ms = 60000;
+  b.phase = MissionPhase::cruise;
+  b.battery_percent = 50;
+  b.summary = Summary::of(HealthSummary{258, 21, 5000, 1});
+  return b;
+}
+
+// Our ground-command summary ('C', 0x43), and the two body fields that go
+// with it: state_errors (byte 11) = all rejections, gs_messages_received
+// (byte 14) = packets heard in windows.
+const char* kCommandsHex =
+    "ff 3b 09 00"              // sat 0x3B, packet id 9 (odd: 'C')
+    "03 00 00 01 5f 90"        // 4 boot 3; 5..9 time 0x15F90 = 90000 ms
+    "00 09 00 00 0c"           // 11 state_errors 9 (1+2+3+1+2); 14 heard 12
+    "00 00 00 00 00"           // 15..19
+    "20"                       // 20 phase cruise
+    "80 80 80 32"              // 21..24
+    "00 00 00 00 00 00"        // 25..30
+    "43"                       // 31 selector 'C'
+    "01 02 03 00 01 02 00 00"  // 32..39 rejected: malformed 1, wrong satellite 2, bad tag 3,
+                               //   replay 0, unknown command 1, bad length 2, out of bounds 0,
+                               //   storage error 0
+    "05"                       // 40 accepted 5
+    "4d 00 00"                 // 41 RSSI 77 - 137 = -60 dBm
+    "52";                      // 44 XOR
+
+Beacon commands_expected() {
+  Beacon b;
+  b.satellite_id = 0x3B;
+  b.packet_id = 9;
+  b.boot_count = 3;
+  b.time_ms = 90000;
+  b.state_errors = 9;
+  b.gs_messages_received = 12;
+  b.phase = MissionPhase::cruise;
+  b.battery_percent = 50;
+  CommandSummary c;
+  c.malformed = 1;
+  c.wrong_satellite = 2;
+  c.bad_tag = 3;
+  c.unknown_command = 1;
+  c.bad_length = 2;
+  c.accepted = 5;
+  b.summary = Summary::of(c);
+  b.last_gs_rssi_dbm = -60;
+  return b;
+}
+
 struct Golden {
   const char* name;
   const char* hex;
@@ -346,6 +432,7 @@ const Golden kGolden[] = {
     {"radiation", kRadiationHex, radiation_expected}, {"range", kRangeHex, range_expected},
     {"crosslink", kCrosslinkHex, crosslink_expected}, {"gps", kGpsHex, gps_expected},
     {"unknown", kUnknownHex, unknown_expected},
+    {"health", kHealthHex, health_expected},       {"commands", kCommandsHex, commands_expected},
 };
 
 TEST(BeaconGolden, LiteralsAre45BytesWithAValidCheckByte) {
@@ -396,6 +483,33 @@ TEST(BeaconGolden, SummaryPeers) {
   EXPECT_EQ(summary_kind_for(0xF9), SummaryKind::raw);
   EXPECT_EQ(summary_kind_for(0xFD), SummaryKind::raw);
   EXPECT_EQ(summary_kind_for(0xA8), SummaryKind::gps);
+  EXPECT_EQ(summary_kind_for('H'), SummaryKind::health);
+  EXPECT_EQ(summary_kind_for('C'), SummaryKind::commands);
+  EXPECT_EQ(Summary::of(HealthSummary{}).selector, 0x48);
+  EXPECT_EQ(Summary::of(CommandSummary{}).selector, 0x43);
+}
+
+TEST(BeaconGolden, CommandCountersSaturateAtAByte) {
+  Beacon b;
+  CommandSummary c;
+  c.bad_tag = 1000;
+  c.accepted = 256;
+  c.replay = 255;
+  b.summary = Summary::of(c);
+  b.state_errors = 100000;
+  uint8_t out[kBeaconSize];
+  ASSERT_EQ(encode_beacon(b, out), Status::ok);
+  EXPECT_EQ(out[11], 0xFF);
+  EXPECT_EQ(out[32 + 2], 0xFF);
+  EXPECT_EQ(out[32 + 3], 0xFF);
+  EXPECT_EQ(out[32 + 8], 0xFF);
+  EXPECT_EQ(out[32 + 0], 0x00);
+  HealthSummary h;
+  h.overruns = 70000;  // u16: saturates
+  h.worst_run_us = 0xFFFFFFFF;
+  b.summary = Summary::of(h);
+  ASSERT_EQ(encode_beacon(b, out), Status::ok);
+  EXPECT_EQ(hex(out + 32, 9), "ff ff 00 00 ff ff ff ff 00");
 }
 
 // ---------------------------------------------------------------------------
@@ -594,7 +708,7 @@ TEST(BeaconRoundTrip, RandomBeaconsWithinScalingResolution) {
     b.last_gs_rssi_dbm = f(-137, 118);
     b.downlink_count = static_cast<uint32_t>(u(255));
     b.crc_errors = static_cast<uint32_t>(u(255));
-    switch (u(4)) {
+    switch (u(6)) {
       case 0:
         b.summary = Summary::of(RadiationSummary{f(0.01, 2.5), f(-26.9, 980.0), f(0.01, 2.5)});
         break;
@@ -614,6 +728,20 @@ TEST(BeaconRoundTrip, RandomBeaconsWithinScalingResolution) {
         b.summary = Summary::of(GpsSummary{static_cast<uint32_t>(u(604799)), f(-8000, 7999.75),
                                            f(-8000, 7999.75), f(-8000, 7999.75)});
         break;
+      case 4:
+        b.summary = Summary::of(HealthSummary{
+            static_cast<uint32_t>(u(65535)), static_cast<uint32_t>(u(65535)),
+            static_cast<uint32_t>(u(0xFFFFFFFF)), static_cast<uint32_t>(u(255))});
+        break;
+      case 5: {
+        CommandSummary c;
+        for (uint32_t* m : {&c.malformed, &c.wrong_satellite, &c.bad_tag, &c.replay,
+                            &c.unknown_command, &c.bad_length, &c.out_of_bounds,
+                            &c.storage_error, &c.accepted})
+          *m = static_cast<uint32_t>(u(255));
+        b.summary = Summary::of(c);
+        break;
+      }
       default: {
         uint8_t raw[9];
         for (auto& x : raw) x = static_cast<uint8_t>(u(255));
@@ -695,6 +823,8 @@ TEST(BeaconSchema, TablesTileThePacketExactlyOnce) {
   expect_tiles(kRangeFields, kBeaconSummarySize, "kRangeFields");
   expect_tiles(kCrosslinkFields, kBeaconSummarySize, "kCrosslinkFields");
   expect_tiles(kGpsFields, kBeaconSummarySize, "kGpsFields");
+  expect_tiles(kHealthFields, kBeaconSummarySize, "kHealthFields");
+  expect_tiles(kCommandFields, kBeaconSummarySize, "kCommandFields");
 }
 
 TEST(BeaconSchema, SpecialFieldsSitWhereTheCodecExpectsThem) {
@@ -748,6 +878,8 @@ TEST(BeaconSchema, DocListsExactlyTheCodeTables) {
   add_rows(kRangeFields, kBeaconSummaryOffset, code);
   add_rows(kCrosslinkFields, kBeaconSummaryOffset, code);
   add_rows(kGpsFields, kBeaconSummaryOffset, code);
+  add_rows(kHealthFields, kBeaconSummaryOffset, code);
+  add_rows(kCommandFields, kBeaconSummaryOffset, code);
   for (const auto& r : code)
     EXPECT_EQ(doc.count(r), 1u) << "code field not documented once: " << std::get<3>(r) << " byte "
                                 << std::get<0>(r) << " bits " << std::get<1>(r) << " size "

@@ -9,6 +9,7 @@
 // OpenSSL's HMAC.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -198,6 +199,123 @@ TEST(CommandAck, AnAckIsNotAValidCommandAndViceVersa) {
             Bytes(kGoldenPingAck.begin(), kGoldenPingAck.begin() + 7));
   EXPECT_NE(kGoldenPing, kGoldenPingAck);
   EXPECT_FALSE(verify_ack(kGoldenPing.data(), kGoldenPing.size(), kKey).ok());
+}
+
+// --------------------------------------------------------------- replies
+
+// A reply with 4 data bytes: sat 0x3A, telemetry_snapshot (0x05), sequence 9,
+// executed, data 01 02 03 04; tag = HMAC-SHA-256(ack_key, bytes 0..10)[:16]
+// (Python's hmac module, as above).
+const Bytes kGoldenReply4 = {0x3A, 0x05, 0x00, 0x00, 0x00, 0x09, 0x00, 0x01, 0x02, 0x03, 0x04,
+                             0x5B, 0x93, 0xE7, 0xBD, 0x6F, 0xA9, 0x8E, 0x7D, 0x22, 0x47, 0x23,
+                             0x3D, 0xD0, 0xA6, 0x3E, 0x36};
+
+Bytes reply(const AckFrame& a, const Bytes& data, KeyRef key = kKey) {
+  Bytes out(kReplyMaxSize);
+  auto r = encode_reply(a, data.data(), data.size(), key, out.data(), out.size());
+  EXPECT_TRUE(r.ok());
+  out.resize(r.value_or(0));
+  return out;
+}
+
+TEST(CommandReply, WithoutDataIsByteForByteTheAck) {
+  const AckFrame a{0x3A, 0x01, 7, static_cast<uint8_t>(AckResult::executed)};
+  EXPECT_EQ(reply(a, {}), kGoldenPingAck);
+  uint8_t out[kReplyMaxSize];
+  EXPECT_EQ(encode_reply(a, nullptr, 0, kKey, out, sizeof(out)).value_or(0), kAckSize);
+  EXPECT_EQ(Bytes(out, out + kAckSize), kGoldenPingAck);
+  // Either verifier takes it.
+  auto v = verify_reply(kGoldenPingAck.data(), kGoldenPingAck.size(), kKey);
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v.value().data_len, 0);
+  EXPECT_EQ(v.value().ack.sequence, 7u);
+  EXPECT_TRUE(verify_ack(kGoldenPingAck.data(), kGoldenPingAck.size(), kKey).ok());
+}
+
+TEST(CommandReply, GoldenWithData) {
+  const AckFrame a{0x3A, 0x05, 9, static_cast<uint8_t>(AckResult::executed)};
+  EXPECT_EQ(reply(a, {1, 2, 3, 4}), kGoldenReply4);
+  auto v = verify_reply(kGoldenReply4.data(), kGoldenReply4.size(), kKey);
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v.value().ack.satellite_id, 0x3A);
+  EXPECT_EQ(v.value().ack.command_id, 0x05);
+  EXPECT_EQ(v.value().ack.sequence, 9u);
+  EXPECT_EQ(v.value().ack.result, 0);
+  ASSERT_EQ(v.value().data_len, 4);
+  EXPECT_EQ(Bytes(v.value().data, v.value().data + 4), (Bytes{1, 2, 3, 4}));
+  // An ack verifier refuses it: its length is not 23.
+  EXPECT_EQ(verify_ack(kGoldenReply4.data(), kGoldenReply4.size(), kKey).status(),
+            Status::invalid_argument);
+#if SWARMSAT_HAVE_OPENSSL
+  uint8_t ack_key[32], md[32];
+  unsigned n = 0;
+  const char label[] = "swarmsat ack v1";
+  HMAC(EVP_sha256(), kTestKey, sizeof(kTestKey), reinterpret_cast<const uint8_t*>(label), 15, ack_key, &n);
+  HMAC(EVP_sha256(), ack_key, 32, kGoldenReply4.data(), 11, md, &n);
+  EXPECT_EQ(Bytes(md, md + 16), Bytes(kGoldenReply4.begin() + 11, kGoldenReply4.end()));
+#endif
+}
+
+TEST(CommandReply, RoundTripsEveryDataLength) {
+  for (size_t n = 0; n <= kReplyMaxData; ++n) {
+    Bytes data(n);
+    for (size_t i = 0; i < n; ++i) data[i] = static_cast<uint8_t>(0x11 * i + 3);
+    const AckFrame a{0x3C, 0x05, 0xFFFFFFF0u, static_cast<uint8_t>(AckResult::refused)};
+    const Bytes b = reply(a, data);
+    ASSERT_EQ(b.size(), kReplyMinSize + n);
+    auto v = verify_reply(b.data(), b.size(), kKey);
+    ASSERT_TRUE(v.ok()) << n;
+    EXPECT_EQ(v.value().ack.sequence, 0xFFFFFFF0u);
+    EXPECT_EQ(v.value().ack.result, 1);
+    EXPECT_EQ(Bytes(v.value().data, v.value().data + v.value().data_len), data);
+  }
+}
+
+TEST(CommandReply, RejectsTamperingTruncationWrongKeyAndLength) {
+  const Bytes good = kGoldenReply4;
+  for (size_t bit = 0; bit < good.size() * 8; ++bit) {
+    Bytes b = good;
+    b[bit / 8] ^= static_cast<uint8_t>(1u << (bit % 8));
+    EXPECT_EQ(verify_reply(b.data(), b.size(), kKey).status(), Status::crc_error) << bit;
+  }
+  // Cutting data bytes off (the tag moves) never verifies.
+  for (size_t n = kReplyMinSize; n < good.size(); ++n)
+    EXPECT_FALSE(verify_reply(good.data(), n, kKey).ok()) << n;
+  for (size_t n = 0; n < kReplyMinSize; ++n)
+    EXPECT_EQ(verify_reply(good.data(), n, kKey).status(), Status::invalid_argument) << n;
+  Bytes too_long(kReplyMaxSize + 1, 0);
+  EXPECT_EQ(verify_reply(too_long.data(), too_long.size(), kKey).status(), Status::invalid_argument);
+  EXPECT_EQ(verify_reply(nullptr, 30, kKey).status(), Status::invalid_argument);
+  uint8_t other_key[32] = {};
+  EXPECT_EQ(verify_reply(good.data(), good.size(), KeyRef{other_key, 32}).status(), Status::crc_error);
+  EXPECT_EQ(verify_reply(good.data(), good.size(), KeyRef{kTestKey, 15}).status(),
+            Status::invalid_argument);
+}
+
+TEST(CommandReply, EncodeRefusesBadInputAndLeavesOutUntouched) {
+  uint8_t out[kReplyMaxSize + 8];
+  std::fill(std::begin(out), std::end(out), 0xEE);
+  uint8_t data[kReplyMaxData + 1] = {};
+  const AckFrame a{};
+  EXPECT_EQ(encode_reply(a, data, kReplyMaxData + 1, kKey, out, sizeof(out)).status(),
+            Status::invalid_argument);
+  EXPECT_EQ(encode_reply(a, nullptr, 2, kKey, out, sizeof(out)).status(), Status::invalid_argument);
+  EXPECT_EQ(encode_reply(a, data, 2, KeyRef{kTestKey, 15}, out, sizeof(out)).status(),
+            Status::invalid_argument);
+  EXPECT_EQ(encode_reply(a, data, 2, kKey, out, 24).status(), Status::overflow);
+  EXPECT_EQ(encode_reply(a, data, 2, kKey, nullptr, 100).status(), Status::overflow);
+  for (uint8_t b : out) EXPECT_EQ(b, 0xEE);
+  EXPECT_EQ(encode_reply(a, data, 2, kKey, out, 25).value_or(0), 25u);
+  EXPECT_EQ(encode_reply(a, data, kReplyMaxData, kKey, out, sizeof(out)).value_or(0), kReplyMaxSize);
+}
+
+TEST(CommandReply, AReplyIsNeverAValidCommand) {
+  // A reply carrying data shaped like a command's arguments still carries an
+  // ack-key tag, never a command-key tag.
+  const AckFrame a{0x3A, 0x03, 0x01020304, 0x05};
+  const Bytes r = reply(a, {0x01, 0x00, 0x00, 0x00, 0x3C});
+  ASSERT_EQ(Bytes(r.begin(), r.begin() + 12), Bytes(kGoldenSetParam.begin(), kGoldenSetParam.begin() + 12));
+  EXPECT_NE(r, kGoldenSetParam);
 }
 
 // ----------------------------------------------------------------- table

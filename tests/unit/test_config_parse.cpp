@@ -49,8 +49,9 @@ TEST(ConfigParse, EmptyAndNullLeaveTheDefaults) {
 TEST(ConfigParse, EveryKey) {
   const Parsed p = parse(
       "name=sat-2 deploy_wait_s=5 safe_dwell_s=7 heartbeat_period_s=3 health_period_ms=250 "
-      "battery_sample_s=4 watchdog_timeout_ms=2000 inject_selftest_fault=1");
-  EXPECT_EQ(p.applied, 8u);
+      "battery_sample_s=4 watchdog_timeout_ms=2000 inject_selftest_fault=1 satellite_id=59 "
+      "beacon_period_s=60 beacon_offset_s=20 command_window_s=8");
+  EXPECT_EQ(p.applied, 12u);
   EXPECT_EQ(p.rejected, 0u);
   EXPECT_STREQ(p.cfg.name, "sat-2");
   EXPECT_EQ(p.cfg.name, p.name);  // the config points into the caller's buffer
@@ -61,6 +62,10 @@ TEST(ConfigParse, EveryKey) {
   EXPECT_EQ(p.cfg.battery_sample_s, 4u);
   EXPECT_EQ(p.cfg.watchdog_timeout_ms, 2000u);
   EXPECT_TRUE(p.cfg.inject_selftest_fault);
+  EXPECT_EQ(p.cfg.satellite_id, 59u);
+  EXPECT_EQ(p.cfg.beacon_period_s, 60u);
+  EXPECT_EQ(p.cfg.beacon_offset_s, 20u);
+  EXPECT_EQ(p.cfg.command_window_s, 8u);
 }
 
 TEST(ConfigParse, SelfTestFaultZeroClearsIt) {
