@@ -146,6 +146,10 @@ void RfWorld::start() {
     if (st.spec.tool == "none") continue;
     std::filesystem::create_directories(out_dir_ + "/ground");
     st.link.listen(out_dir_ + "/ground/" + st.spec.name + ".sock");
+  }
+  // Every socket exists before the run waits for any tool.
+  for (auto& sp : stations_) {
+    Station& st = *sp;
     if (st.spec.tool != "required") continue;
     std::fprintf(stderr, "swarmsat-sim: ground station %s waits for its tool on %s\n", st.spec.name.c_str(),
                  st.link.path().c_str());
@@ -207,6 +211,13 @@ std::vector<SatDelivery> RfWorld::advance_to(uint64_t t_us) {
       out.push_back({rx, info.at_us, p.payload, p.sync_word, rssi, snr, ok, names_[p.tx_node]});
     else
       heard.push_back({stations_[rx - n_nodes_].get(), p, rssi, snr, ok, info.at_us});
+  }, [&](rf::NodeId rx, const rf::RfPacket& p, uint64_t at_us) {
+    // An uplink the satellite never heard (sent outside its window): logged,
+    // so an operator can see it; teammates' beacons are only counted.
+    if (rx < n_nodes_ && p.tx_node >= n_nodes_)
+      log_(at_us, rx, names_[rx], "radio",
+           "rx uhf not_listening from=" + stations_[p.tx_node - n_nodes_]->spec.name +
+               " bytes=" + std::to_string(p.payload.size()));
   });
   // Tool exchanges after the channel is done: a station's answer is a new
   // transmission, which the channel takes only between advances.

@@ -71,3 +71,32 @@ swarmsat_sim_test(sim_power_cut_thread SCENARIO ${CUT} ARGS --launch thread
 swarmsat_sim_test(sim_beacon SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/beacon.json
   CHECKS "littlefoot:radio_tx:EQ:19" "petrie:radio_tx:EQ:19" "cera:radio_tx:EQ:0"
          "*:tasks.beacon.overruns:EQ:0" "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON")
+
+# Issue 4 acceptance: three satellites in a V-R3x orbit, Stanford and CMU for
+# a day, each station with its operator tool (Stanford's runs a command
+# script); tests/sim/check_ground_run.cpp says what is checked.
+add_executable(check_ground_run check_ground_run.cpp)
+target_link_libraries(check_ground_run PRIVATE swarmsat_ground_lib)
+set(GROUND_RUN ${CMAKE_CURRENT_SOURCE_DIR}/run_ground_scenario.sh $<TARGET_FILE:swarmsat-sim>
+    $<TARGET_FILE:swarmsat-ground> $<TARGET_FILE:check_ground_run>
+    ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_ground.json)
+add_test(NAME sim_vr3x_ground_day
+  COMMAND ${GROUND_RUN} ${OUTS}/sim_vr3x_ground_day ${PROJECT_SOURCE_DIR}/tests/keys/test-command.key
+          ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_ground.script stanford cmu
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(sim_vr3x_ground_day PROPERTIES TIMEOUT 600)
+# The same run again, with the tools in the loop: byte-identical logs.
+add_test(NAME sim_vr3x_ground_day_again
+  COMMAND ${CMAKE_COMMAND} -E env COMPARE_WITH=${OUTS}/sim_vr3x_ground_day
+          ${GROUND_RUN} ${OUTS}/sim_vr3x_ground_day_again ${PROJECT_SOURCE_DIR}/tests/keys/test-command.key
+          ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_ground.script stanford cmu
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(sim_vr3x_ground_day_again PROPERTIES TIMEOUT 600 DEPENDS sim_vr3x_ground_day)
+
+# Radios that hear each other while the others run ahead: every window hears
+# the next slot's beacon; strict lockstep must give the very same log.
+set(MATES ${CMAKE_CURRENT_SOURCE_DIR}/teammates.json)
+swarmsat_sim_test(sim_teammates SCENARIO ${MATES}
+  CHECKS "*:radio_rx:GE:27" "*:radio_rx_crc_errors:EQ:0" "*:radio_tx:GE:28" "*:exit_code:EQ:0")
+swarmsat_sim_test(sim_teammates_strict_lockstep SCENARIO ${MATES} ARGS --quantum-s 0
+  COMPARE_WITH sim_teammates DEPENDS sim_teammates)

@@ -145,7 +145,7 @@ uint64_t RfChannel::next_event_us() const {
   return best;
 }
 
-void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb) {
+void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb, const MissCallback& missed) {
   std::vector<Pending> due;
   std::vector<Pending> keep;
   for (const Pending& p : pending_) (p.at_us <= t_us ? due : keep).push_back(p);
@@ -169,6 +169,7 @@ void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb) {
     if (path_ && !path_(pkt.tx_node, pd.rx, pkt.start_us)) continue;
     if (!listening_throughout(rx, pd.arrive_us, pd.at_us, pkt)) {
       ++rx.not_listening;  // in reach, but the receiver was off, elsewhere or late
+      if (missed) missed(pd.rx, pkt, pd.at_us);
       continue;
     }
 

@@ -109,7 +109,10 @@ class RfChannel {
 
   // Reports, in time order (then tx node, tx seq, rx node), every reception
   // ending at or before t_us.
-  void advance_to(uint64_t t_us, const RxCallback& cb);
+  // `missed`, when given, hears of every packet in reach of a receiver that
+  // was not listening throughout (see not_listening()).
+  using MissCallback = std::function<void(NodeId receiver, const RfPacket& packet, uint64_t at_us)>;
+  void advance_to(uint64_t t_us, const RxCallback& cb, const MissCallback& missed = {});
 
   uint64_t now_us() const { return now_us_; }
 
