@@ -27,6 +27,8 @@ const char* kUsage =
     "  --qemu-elf PATH    image for nodes of kind qemu (default: the scenario's elf)\n"
     "  --quantum-s S      how far a node may run ahead of the common clock (default 10;\n"
     "                     0 = strict lockstep, one round trip per wait)\n"
+    "  --max-speed X      never run faster than X times real time (e.g. 20 to operate a\n"
+    "                     pass by hand with swarmsat-ground station; default: as fast as it can)\n"
     "  --quiet            no progress lines\n"
     "Writes DIR/events.log and DIR/summary.json; exits 0 when every node ran and\n"
     "shut down cleanly, 1 when one did not, 2 on bad usage or a bad scenario.\n";
@@ -74,6 +76,12 @@ int main(int argc, char** argv) {
         return 2;
       }
       opt.quantum_us = static_cast<uint64_t>(q * 1e6);
+    } else if (a == "--max-speed") {
+      opt.max_speed = std::stod(value("--max-speed"));
+      if (!(opt.max_speed > 0)) {
+        std::fprintf(stderr, "swarmsat-sim: --max-speed must be > 0 (times real time)\n");
+        return 2;
+      }
     } else if (a == "--quiet") {
       opt.progress = false;
     } else if (!a.empty() && a[0] != '-' && scenario_path.empty()) {

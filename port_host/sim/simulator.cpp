@@ -277,6 +277,10 @@ const SimSummary& Simulator::run() {
     for (Node* n : woken) serve(*n);
     log_.flush_before(now_us_);
     progress(false);
+    if (opt_.max_speed > 0) {  // paced for a person at a ground station
+      const double ahead = static_cast<double>(now_us_) / 1e6 / opt_.max_speed - (wall_now() - wall_start_);
+      if (ahead > 0) std::this_thread::sleep_for(std::chrono::duration<double>(std::min(ahead, 1.0)));
+    }
     if (woken.empty() && now_us_ >= end_us_) break;
     bool any = false;
     for (auto& np : nodes_) any = any || np->state != Node::State::finished;

@@ -41,6 +41,7 @@ struct SimOptions {
   int unresponsive_s = 120;             // wall seconds a node may take to answer
   int max_restarts = 5;
   uint64_t quantum_us = 10000000;       // how far a node may run ahead of the clock
+  double max_speed = 0;                 // > 0: at most this many times real time
 };
 
 struct TaskSummary {
