@@ -29,6 +29,7 @@
 #include "firmware/comms/telemetry_snapshot.hpp"
 #include "port_host/sim/devices/sx1276_model.hpp"
 #include "support/fake_hal.hpp"
+#include "support/sx1276_bench.hpp"
 
 namespace {
 
@@ -410,72 +411,8 @@ TEST(CommandHandler, WithoutStorageEveryAuthenticCommandIsAStorageError) {
 
 constexpr hal::EventMask kDio0Event = 1u << 3;
 
-// SPI into the model at the fake clock's time.
-class ModelSpi final : public hal::SpiDevice {
- public:
-  ModelSpi(Sx1276Model& m, FakeClock& c) : model_(m), clock_(c) {}
-  Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override {
-    model_.advance_to(clock_.now_us());
-    Bytes out = tx ? Bytes(tx, tx + len) : Bytes(len, 0);
-    Bytes in(len, 0);
-    model_.transfer(clock_.now_us(), out.data(), in.data(), len);
-    if (rx) std::copy(in.begin(), in.end(), rx);
-    return Status::ok;
-  }
-  Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
-              uint32_t interval_us, uint32_t timeout_us) override {
-    const uint64_t until = clock_.now_us() + timeout_us;
-    for (;;) {
-      const Status s = transfer(tx, rx, len);
-      if (s != Status::ok) return s;
-      if ((rx[index] & mask) == value) return Status::ok;
-      if (clock_.now_us() >= until) return Status::timeout;
-      clock_.advance(std::max<uint32_t>(interval_us, 1));
-    }
-  }
-
- private:
-  Sx1276Model& model_;
-  FakeClock& clock_;
-};
-
-// NRESET drives the model's reset line; DIO0 follows the model. A bounded
-// wait for a level sleeps in fake time to the model's next event or the bound.
-class ModelPin final : public hal::GpioPin {
- public:
-  enum class Role { reset, dio0 };
-  ModelPin(Role r, Sx1276Model& m, FakeClock& c) : role_(r), model_(m), clock_(c) {}
-  Status configure(hal::PinMode, hal::Edge) override { return Status::ok; }
-  void write(bool level) override {
-    driven_ = level;
-    if (role_ == Role::reset) model_.set_reset_line(clock_.now_us(), level);
-  }
-  bool read() override {
-    model_.advance_to(clock_.now_us());
-    return level();
-  }
-  Status wait_level(bool want, uint32_t timeout_us) override {
-    const uint64_t deadline = clock_.now_us() + timeout_us;
-    for (int guard = 0; guard < 1000; ++guard) {
-      model_.advance_to(clock_.now_us());
-      if (level() == want) return Status::ok;
-      const uint64_t next = model_.next_event_us();
-      if (next > deadline) break;
-      clock_.advance_to(next);
-    }
-    clock_.advance_to(deadline);
-    model_.advance_to(deadline);
-    return level() == want ? Status::ok : Status::timeout;
-  }
-  hal::EventMask edge_event() const override { return role_ == Role::dio0 ? kDio0Event : 0; }
-
- private:
-  bool level() const { return role_ == Role::dio0 ? model_.dio0() : driven_; }
-  Role role_;
-  Sx1276Model& model_;
-  FakeClock& clock_;
-  bool driven_ = true;
-};
+using swarmsat::test::ModelPin;
+using swarmsat::test::ModelSpi;
 
 // The scheduler's sleep: fake time moves to the deadline, the model's next
 // event (TxDone) or the next scripted uplink, whichever comes first; a DIO0
@@ -612,8 +549,8 @@ struct Sat {
   RecordingReset reset{clock};
   FakeAdc adc{2000};  // 2.000 V at the pin: 7.746 V battery
   ModelSpi spi{model, clock};
-  ModelPin nreset{ModelPin::Role::reset, model, clock};
-  ModelPin dio0{ModelPin::Role::dio0, model, clock};
+  ModelPin nreset{ModelPin::Role::reset, model, clock, kDio0Event};
+  ModelPin dio0{ModelPin::Role::dio0, model, clock, kDio0Event};
   swarmsat::app::UhfRadioPins uhf{spi, nreset, dio0};
   std::unique_ptr<App> app;
 };

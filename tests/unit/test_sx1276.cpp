@@ -17,6 +17,7 @@
 #include "firmware/drivers/sx1276/sx1276_regs.hpp"
 #include "port_host/sim/devices/sx1276_model.hpp"
 #include "support/fake_hal.hpp"
+#include "support/sx1276_bench.hpp"
 
 namespace {
 
@@ -35,106 +36,9 @@ namespace reg = swarmsat::drivers::sx1276_reg;
 constexpr uint32_t kMaxAllowedWaitUs = 2'000'000;
 constexpr hal::EventMask kDio0Event = 1u << 3;
 
-struct WaitLog {
-  struct Wait {
-    uint64_t at_us;
-    uint32_t timeout_us;
-    Status result;
-  };
-  std::vector<Wait> waits;
-  uint32_t max_timeout() const {
-    uint32_t m = 0;
-    for (const Wait& w : waits) m = std::max(m, w.timeout_us);
-    return m;
-  }
-};
-
-class ModelSpi final : public hal::SpiDevice {
- public:
-  ModelSpi(Sx1276Model& m, FakeClock& c) : model_(m), clock_(c) {}
-  Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override {
-    ++transactions;
-    if (fail) return Status::io_error;
-    std::vector<uint8_t> out(tx ? std::vector<uint8_t>(tx, tx + len) : std::vector<uint8_t>(len, 0));
-    std::vector<uint8_t> in(len, 0);
-    model_.transfer(clock_.now_us(), out.data(), in.data(), len);
-    if (rx) std::copy(in.begin(), in.end(), rx);
-    return Status::ok;
-  }
-  Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
-              uint32_t interval_us, uint32_t timeout_us) override {
-    const uint64_t until = clock_.now_us() + timeout_us;
-    for (;;) {  // bounded: the clock advances by interval_us (>= 1) every round
-      const Status s = transfer(tx, rx, len);
-      if (s != Status::ok) return s;
-      if ((rx[index] & mask) == value) return Status::ok;
-      if (clock_.now_us() >= until) return Status::timeout;
-      clock_.advance(std::max<uint32_t>(interval_us, 1));
-    }
-  }
-  uint32_t transactions = 0;
-  bool fail = false;
-
- private:
-  Sx1276Model& model_;
-  FakeClock& clock_;
-};
-
-// A pin whose wait_level() sleeps in simulated time: it moves the clock to
-// the model's next event while that is within the bound, else to the bound.
-class ModelPin final : public hal::GpioPin {
- public:
-  enum class Role { reset, dio0 };
-  ModelPin(Role r, Sx1276Model& m, FakeClock& c, WaitLog& log) : role_(r), model_(m), clock_(c), log_(log) {}
-  Status configure(hal::PinMode m, hal::Edge e) override {
-    mode = m;
-    edge = e;
-    return Status::ok;
-  }
-  void write(bool level) override {
-    writes.emplace_back(clock_.now_us(), level);
-    driven = level;
-    if (role_ == Role::reset) model_.set_reset_line(clock_.now_us(), level);
-  }
-  bool read() override {
-    model_.advance_to(clock_.now_us());
-    return level();
-  }
-  Status wait_level(bool want, uint32_t timeout_us) override {
-    const uint64_t deadline = clock_.now_us() + timeout_us;
-    Status result = Status::timeout;
-    for (int guard = 0; guard < 1000; ++guard) {  // each round reaches an event or the bound
-      model_.advance_to(clock_.now_us());
-      if (level() == want) {
-        result = Status::ok;
-        break;
-      }
-      const uint64_t next = model_.next_event_us();
-      if (next > deadline) {
-        clock_.advance_to(deadline);
-        model_.advance_to(deadline);
-        result = level() == want ? Status::ok : Status::timeout;
-        break;
-      }
-      clock_.advance_to(next);
-    }
-    log_.waits.push_back({clock_.now_us(), timeout_us, result});
-    return result;
-  }
-  hal::EventMask edge_event() const override { return role_ == Role::dio0 ? kDio0Event : 0; }
-
-  hal::PinMode mode = hal::PinMode::input;
-  hal::Edge edge = hal::Edge::none;
-  bool driven = true;
-  std::vector<std::pair<uint64_t, bool>> writes;
-
- private:
-  bool level() const { return role_ == Role::dio0 ? model_.dio0() : driven; }
-  Role role_;
-  Sx1276Model& model_;
-  FakeClock& clock_;
-  WaitLog& log_;
-};
+using swarmsat::test::ModelPin;
+using swarmsat::test::ModelSpi;
+using swarmsat::test::WaitLog;
 
 class Sx1276Test : public ::testing::Test {
  protected:
@@ -157,8 +61,8 @@ class Sx1276Test : public ::testing::Test {
   Sx1276Model model;
   WaitLog log;
   ModelSpi spi{model, clock};
-  ModelPin reset{ModelPin::Role::reset, model, clock, log};
-  ModelPin dio0{ModelPin::Role::dio0, model, clock, log};
+  ModelPin reset{ModelPin::Role::reset, model, clock, kDio0Event, &log};
+  ModelPin dio0{ModelPin::Role::dio0, model, clock, kDio0Event, &log};
   Sx1276 radio{spi, reset, dio0, clock};
   std::vector<std::pair<uint64_t, bool>> dio0_edges;
 };

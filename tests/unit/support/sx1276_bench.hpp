@@ -1,0 +1,123 @@
+// The SX1276 model (port_host/sim/devices/sx1276_model) on a test bench: an
+// hal::SpiDevice that calls the model at the fake clock's time, and GPIO
+// pins for NRESET (drives the model's reset line) and DIO0 (follows the
+// model), whose bounded wait_level() sleeps in fake time to the model's next
+// event or to the bound. Every wait may be logged with its bound, so a test
+// can show that no driver call waits without one.
+#pragma once
+#include <algorithm>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "hal/gpio.hpp"
+#include "hal/spi.hpp"
+#include "port_host/sim/devices/sx1276_model.hpp"
+#include "support/fake_hal.hpp"
+
+namespace swarmsat::test {
+
+struct WaitLog {
+  struct Wait {
+    uint64_t at_us;
+    uint32_t timeout_us;
+    hal::Status result;
+  };
+  std::vector<Wait> waits;
+  uint32_t max_timeout() const {
+    uint32_t m = 0;
+    for (const Wait& w : waits) m = std::max(m, w.timeout_us);
+    return m;
+  }
+};
+
+class ModelSpi final : public hal::SpiDevice {
+ public:
+  ModelSpi(sim::Sx1276Model& m, FakeClock& c) : model_(m), clock_(c) {}
+  hal::Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override {
+    ++transactions;
+    if (fail) return hal::Status::io_error;
+    model_.advance_to(clock_.now_us());
+    std::vector<uint8_t> out(tx ? std::vector<uint8_t>(tx, tx + len) : std::vector<uint8_t>(len, 0));
+    std::vector<uint8_t> in(len, 0);
+    model_.transfer(clock_.now_us(), out.data(), in.data(), len);
+    if (rx) std::copy(in.begin(), in.end(), rx);
+    return hal::Status::ok;
+  }
+  hal::Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
+                   uint32_t interval_us, uint32_t timeout_us) override {
+    const uint64_t until = clock_.now_us() + timeout_us;
+    for (;;) {  // bounded: the clock advances by interval_us (>= 1) every round
+      const hal::Status s = transfer(tx, rx, len);
+      if (s != hal::Status::ok) return s;
+      if ((rx[index] & mask) == value) return hal::Status::ok;
+      if (clock_.now_us() >= until) return hal::Status::timeout;
+      clock_.advance(std::max<uint32_t>(interval_us, 1));
+    }
+  }
+  uint32_t transactions = 0;
+  bool fail = false;
+
+ private:
+  sim::Sx1276Model& model_;
+  FakeClock& clock_;
+};
+
+class ModelPin final : public hal::GpioPin {
+ public:
+  enum class Role { reset, dio0 };
+  // `event` is what a DIO0 edge raises; `log` (optional) records every wait.
+  ModelPin(Role r, sim::Sx1276Model& m, FakeClock& c, hal::EventMask event, WaitLog* log = nullptr)
+      : role_(r), model_(m), clock_(c), event_(event), log_(log) {}
+  hal::Status configure(hal::PinMode m, hal::Edge e) override {
+    mode = m;
+    edge = e;
+    return hal::Status::ok;
+  }
+  void write(bool level) override {
+    writes.emplace_back(clock_.now_us(), level);
+    driven = level;
+    if (role_ == Role::reset) model_.set_reset_line(clock_.now_us(), level);
+  }
+  bool read() override {
+    model_.advance_to(clock_.now_us());
+    return level();
+  }
+  hal::Status wait_level(bool want, uint32_t timeout_us) override {
+    const uint64_t deadline = clock_.now_us() + timeout_us;
+    hal::Status result = hal::Status::timeout;
+    for (int guard = 0; guard < 1000; ++guard) {  // each round reaches an event or the bound
+      model_.advance_to(clock_.now_us());
+      if (level() == want) {
+        result = hal::Status::ok;
+        break;
+      }
+      const uint64_t next = model_.next_event_us();
+      if (next > deadline) {
+        clock_.advance_to(deadline);
+        model_.advance_to(deadline);
+        result = level() == want ? hal::Status::ok : hal::Status::timeout;
+        break;
+      }
+      clock_.advance_to(next);
+    }
+    if (log_) log_->waits.push_back({clock_.now_us(), timeout_us, result});
+    return result;
+  }
+  hal::EventMask edge_event() const override { return role_ == Role::dio0 ? event_ : 0; }
+
+  hal::PinMode mode = hal::PinMode::input;
+  hal::Edge edge = hal::Edge::none;
+  bool driven = true;
+  std::vector<std::pair<uint64_t, bool>> writes;
+
+ private:
+  bool level() const { return role_ == Role::dio0 ? model_.dio0() : driven; }
+  Role role_;
+  sim::Sx1276Model& model_;
+  FakeClock& clock_;
+  hal::EventMask event_;
+  WaitLog* log_;
+};
+
+}  // namespace swarmsat::test
