@@ -10,6 +10,8 @@
 extern "C" {
 extern uint8_t __nvm_boot_record_start[];
 extern uint8_t __nvm_boot_record_end[];
+extern uint8_t __nvm_command_store_start[];
+extern uint8_t __nvm_command_store_end[];
 // NOLINTEND(bugprone-reserved-identifier)
 }
 
@@ -24,6 +26,19 @@ PyCubedBoard* g_board = nullptr;
 // with a pending overflow, and the RTC only ends a sleep.
 constexpr uint32_t kPriorityTimebase = 7;
 constexpr uint32_t kPriorityRtc = 7;
+// The EIC handler only clears flags and raises wake-up bits.
+constexpr uint32_t kPriorityEic = 7;
+
+// Two erase units of the store hold the command sequence (app::SequenceStore),
+// as two hold the boot record; the linker script places both (and checks the
+// sizes, alignment and that neither overlaps the image or the other).
+constexpr uint32_t kCommandStoreBlocks = 2;
+static_assert(kCommandStoreBlocks * NvmStorage::kEraseSize == 16384,
+              "command store: two 8 KiB NVM blocks (linker/samd51j19a.ld)");
+
+// Radio 1 (pycubed::kRadio1Wiring): the UHF SX1276.
+static_assert(pycubed::kRadio1Wiring.spi.clock_hz <= 10000000, "SX1276 SPI runs at 10 MHz at most");
+static_assert(pycubed::kRadio1Wiring.dio0_extint < regs::eic::kLines);
 
 template <typename T>
 T& reg(uintptr_t base) {
@@ -37,14 +52,18 @@ ClockResult bring_up() {
   return bring_up_clocks(r, PollHook{});
 }
 
-// The boot-record blocks the linker script keeps free (linker/samd51j19a.ld):
-// read as memory, written through the page buffer at the same addresses.
-NvmRegion boot_record_region() {
-  const auto start = reinterpret_cast<uintptr_t>(__nvm_boot_record_start);
-  const auto end = reinterpret_cast<uintptr_t>(__nvm_boot_record_end);
+// Flash blocks the linker script keeps free (linker/samd51j19a.ld): read as
+// memory, written through the page buffer at the same addresses.
+NvmRegion flash_region(const uint8_t* first, const uint8_t* last) {
+  const auto start = reinterpret_cast<uintptr_t>(first);
+  const auto end = reinterpret_cast<uintptr_t>(last);
   return NvmRegion{reinterpret_cast<const volatile uint8_t*>(start),  // NOLINT(performance-no-int-to-ptr)
                    reinterpret_cast<volatile uint32_t*>(start),        // NOLINT(performance-no-int-to-ptr)
                    static_cast<uint32_t>(start), static_cast<uint32_t>(end - start)};
+}
+NvmRegion boot_record_region() { return flash_region(__nvm_boot_record_start, __nvm_boot_record_end); }
+NvmRegion command_store_region() {
+  return flash_region(__nvm_command_store_start, __nvm_command_store_end);
 }
 
 EventSink board_events() {
@@ -67,10 +86,16 @@ PyCubedBoard::PyCubedBoard()
       eic_(reg<regs::Eic>(regs::kEic.base), board_events()),
       console_(kEventConsoleRx),
       nvm_(reg<regs::Nvmctrl>(regs::kNvmctrlBase), &reg<regs::Cmcc>(regs::kCmccBase), boot_record_region()),
+      command_nvm_(reg<regs::Nvmctrl>(regs::kNvmctrlBase), &reg<regs::Cmcc>(regs::kCmccBase),
+                   command_store_region()),
       watchdog_(reg<regs::Wdt>(regs::kWdtBase), reg<regs::Port>(regs::kPort.base).GROUP[pycubed::kWatchdogWdi.group],
                 pycubed::kWatchdogWdi.pin),
       adc0_(reg<regs::Adc>(pycubed::kBatteryAdc.base), clocks_.peripheral_hz, AdcConfig{}),
-      battery_(adc0_, pycubed::kBatteryAin) {
+      battery_(adc0_, pycubed::kBatteryAin),
+      radio_spi_(reg<regs::Sercom>(pycubed::kSpiSercom.base), reg<regs::Port>(regs::kPort.base),
+                 pycubed::kSpiPins, clocks_.peripheral_hz),
+      uhf_(radio_spi_, reg<regs::Port>(regs::kPort.base), eic_, pycubed::kRadio1Wiring, kEventUhfDio0, delay_on(timebase_)),
+      uhf_pins_{uhf_.spi(), uhf_.reset(), uhf_.dio0()} {
   g_board = this;
   start_drivers();
 }
@@ -107,7 +132,41 @@ void PyCubedBoard::start_drivers() {
   if (status_.adc == hal::Status::ok)
     status_.adc = battery_.init(reg<regs::Port>(regs::kPort.base), pycubed::kBattery);
 
+  start_radio_bus();
+
+  // Command sequence store: refused (no commands, App counts storage_error)
+  // unless its region is exactly the two blocks SequenceStore uses.
+  status_.command_store = command_nvm_.geometry().size == kCommandStoreBlocks * NvmStorage::kEraseSize
+                              ? hal::Status::ok
+                              : hal::Status::invalid_argument;
+
   cortex_m::irq_enable();  // a bootloader may have jumped here with PRIMASK set
+}
+
+// The shared SPI bus of both radios and the SD card (SERCOM2, PA12-PA14) and
+// the UHF radio on it. Order: radio power (EN_RF) and its power-up wait, every
+// chip select high, then the pads and the SERCOM. The SX1276 itself (reset
+// pulse, RegVersion, DIO0 as a rising edge) is brought up by the App's driver.
+void PyCubedBoard::start_radio_bus() {
+  regs::Mclk& mclk = reg<regs::Mclk>(regs::kMclkBase);
+  regs::Gclk& gclk = reg<regs::Gclk>(regs::kGclkBase);
+  regs::Port& port = reg<regs::Port>(regs::kPort.base);
+
+  status_.uhf = uhf_.init();
+  const hal::Status parked = park_chip_selects(port, pycubed::kSpiChipSelects, pycubed::kSpiChipSelectCount);
+
+  static_assert(pycubed::kSpiSercom.apb == regs::ApbBus::b, "SERCOM2 is on APB B");
+  mclk.APBBMASK = mclk.APBBMASK | (1u << pycubed::kSpiSercom.apb_bit);
+  status_.radio_bus = connect_channel(gclk, pycubed::kSpiSercom.gclk_core, kGen48MHz, PollHook{});
+  if (status_.radio_bus == hal::Status::ok) status_.radio_bus = radio_spi_.init(pycubed::kRadio1Spi);
+  if (status_.radio_bus == hal::Status::ok) status_.radio_bus = parked;
+
+  // DIO0's EIC line: the driver enables the line itself (configure_line);
+  // the NVIC entry is the board's. Pending state from a bootloader is stale.
+  if (status_.eic == hal::Status::ok && status_.uhf == hal::Status::ok) {
+    regs::Nvic& nvic = reg<regs::Nvic>(regs::kNvicBase);
+    regs::nvic_enable(nvic, regs::kEic.irq_first + pycubed::kRadio1Dio0Extint, kPriorityEic);
+  }
 }
 
 app::Board PyCubedBoard::board() {
@@ -121,6 +180,11 @@ app::Board PyCubedBoard::board() {
       .reset = reset_,
       .battery_adc = battery_,
       .battery_divider_milli = kBatteryDividerMilli,
+      // The radio as soon as its pins exist: a dead bus or chip then shows in
+      // the driver's counters and the beacon's telemetry, not as silence.
+      .uhf = status_.uhf == hal::Status::ok ? &uhf_pins_ : nullptr,
+      .command_store = status_.command_store == hal::Status::ok ? &command_nvm_ : nullptr,
+      .command_store_base = 0,
   };
 }
 

@@ -3,11 +3,15 @@
 //
 //   clock        Timebase: TC0+TC1, 32 bit at 1 MHz, 64-bit us
 //   power        RtcSleep: RTC compare wake-up, IDLE or STANDBY
-//   nvm          NvmStorage: the last two 8 KiB flash blocks (boot record)
+//   nvm          NvmStorage: the last two 8 KiB flash blocks (boot record, 0x7C000)
 //   watchdog     WdtWatchdog: internal WDT + external WDI on PA23
 //   reset        ResetCauseReader: RSTC.RCAUSE + the fault record
 //   battery_adc  SamdAdcChannel: ADC0 AIN6 (PA06)
 //   console      DiscardUart: PyCubed has no debug UART (see README)
+//   uhf          UhfRadio: radio 1 (SX1276) on SERCOM2 at 8 MHz, CS PB30,
+//                NRESET PB00, DIO0 PB05 = EXTINT5 (wake-up bit kEventUhfDio0)
+//   command_store NvmStorage: the two 8 KiB blocks below the boot record's
+//                (command sequence store, 0x78000, linker/samd51j19a.ld)
 //
 // Constructing it brings the clocks up first (120 MHz), then starts each
 // driver; what failed is in status(), nothing stops the boot.
@@ -21,7 +25,9 @@
 #include "bsp_samd51/drivers/nvm_storage.hpp"
 #include "bsp_samd51/drivers/reset_cause.hpp"
 #include "bsp_samd51/drivers/rtc_sleep.hpp"
+#include "bsp_samd51/drivers/sercom_spi.hpp"
 #include "bsp_samd51/drivers/timebase.hpp"
+#include "bsp_samd51/drivers/uhf_radio.hpp"
 #include "bsp_samd51/drivers/wdt.hpp"
 #include "firmware/app/board.hpp"
 
@@ -29,8 +35,12 @@ namespace swarmsat::bsp {
 
 // Battery divider 316k/110k: V_bat = V_pin * 426/110 = 3.8727.
 inline constexpr uint32_t kBatteryDividerMilli = 3873;
-// Wake-up bits (hal::EventMask); bit 31 is kEventShutdown.
+// Wake-up bits (hal::EventMask); bit 31 is kEventShutdown. The same bits as
+// the host board's (hal/wire/board_map.hpp), so the two compose alike.
 inline constexpr hal::EventMask kEventConsoleRx = 1u << 0;
+inline constexpr hal::EventMask kEventUhfDio0 = 1u << 1;  // radio 1 DIO0 rising (EIC line 5)
+static_assert((kEventConsoleRx & kEventUhfDio0) == 0);
+static_assert(((kEventConsoleRx | kEventUhfDio0) & hal::kEventShutdown) == 0);
 
 // What the bring-up did, for the boot report and telemetry.
 struct BoardStatus {
@@ -39,6 +49,9 @@ struct BoardStatus {
   hal::Status sleep = hal::Status::not_supported;
   hal::Status eic = hal::Status::not_supported;
   hal::Status adc = hal::Status::not_supported;
+  hal::Status radio_bus = hal::Status::not_supported;  // SERCOM2 SPI, chip selects parked
+  hal::Status uhf = hal::Status::not_supported;        // power, CS (the chip is the App's)
+  hal::Status command_store = hal::Status::not_supported;  // its region is two erase blocks
   SupplyInfo supply{};
 };
 
@@ -61,6 +74,7 @@ class PyCubedBoard {
 
  private:
   void start_drivers();
+  void start_radio_bus();
 
   ResetCauseReader reset_;  // first: RCAUSE and the fault record before anything runs
   ClockResult clocks_;      // second: the clocks every later member depends on
@@ -70,9 +84,13 @@ class PyCubedBoard {
   Eic eic_;
   DiscardUart console_;
   NvmStorage nvm_;
+  NvmStorage command_nvm_;
   WdtWatchdog watchdog_;
   SamdAdc adc0_;
   SamdAdcChannel battery_;
+  SercomSpiBus radio_spi_;
+  UhfRadio uhf_;
+  app::UhfRadioPins uhf_pins_;
 };
 
 // For interrupt handlers in other files (EIC lines, UART receivers): raises

@@ -6,8 +6,12 @@
  * SWARMSAT_BOOTLOADER_OFFSET). Without it the image starts at 0.
  *
  * The last two 8 KiB NVM erase blocks of the flash (0x7C000-0x7FFFF) are the
- * boot record (DESIGN.md §4); the code region ends below them, so the link
- * fails ("region FLASH overflowed") before code can overlap them.
+ * boot record (DESIGN.md §4), the two below them (0x78000-0x7BFFF) the
+ * command sequence store (the last accepted ground-command sequence, DESIGN.md
+ * §7). The code region ends below both, so the link fails ("region FLASH
+ * overflowed") before code can overlap them; the ASSERTs at the end check
+ * their sizes, their alignment and that no two of image, command store and
+ * boot record overlap.
  *
  * Stack: .stack_reserve, 16 KiB at the top of RAM (toolchain-facts §3: the
  * Eigen code needs more than 8 KiB). No heap: the script defines no `end`
@@ -19,18 +23,24 @@ __flash_origin = DEFINED(__flash_origin) ? __flash_origin : 0x00000000;
 __flash_end = 0x00080000;                  /* 512 KiB */
 __nvm_block_size = 0x2000;                 /* 8 KiB NVM erase block */
 __nvm_boot_record_size = 2 * __nvm_block_size;
+__nvm_command_store_size = 2 * __nvm_block_size;
+__nvm_reserved_size = __nvm_command_store_size + __nvm_boot_record_size;
 __stack_size = DEFINED(__stack_size) ? __stack_size : 0x4000;
 
 MEMORY
 {
-  FLASH (rx)   : ORIGIN = __flash_origin, LENGTH = __flash_end - __nvm_boot_record_size - __flash_origin
+  FLASH (rx)   : ORIGIN = __flash_origin, LENGTH = __flash_end - __nvm_reserved_size - __flash_origin
+  CMDSEQ (r)   : ORIGIN = __flash_end - __nvm_reserved_size, LENGTH = __nvm_command_store_size
   BOOTREC (r)  : ORIGIN = __flash_end - __nvm_boot_record_size, LENGTH = __nvm_boot_record_size
   RAM (rwx)    : ORIGIN = 0x20000000, LENGTH = 192K
 }
 
-/* The boot record's flash blocks: addresses only, nothing links there. */
+/* The boot record's and the command store's flash blocks: addresses only,
+ * nothing links there (NvmStorage writes them through NVMCTRL). */
 __nvm_boot_record_start = ORIGIN(BOOTREC);
 __nvm_boot_record_end = ORIGIN(BOOTREC) + LENGTH(BOOTREC);
+__nvm_command_store_start = ORIGIN(CMDSEQ);
+__nvm_command_store_end = ORIGIN(CMDSEQ) + LENGTH(CMDSEQ);
 __ram_start = ORIGIN(RAM);
 __ram_end = ORIGIN(RAM) + LENGTH(RAM);
 
@@ -132,5 +142,16 @@ ASSERT(__flash_origin % 0x400 == 0, "VTOR needs the vector table 1 KiB aligned")
 ASSERT(__vectors_end - __vectors_start == (16 + 137) * 4, "16 core + 137 peripheral vectors")
 ASSERT(__flash_image_end <= __nvm_boot_record_start, "code overlaps the boot record blocks")
 ASSERT(__nvm_boot_record_start % __nvm_block_size == 0, "boot record not on an NVM block")
+ASSERT(__nvm_boot_record_end - __nvm_boot_record_start == 2 * __nvm_block_size,
+       "boot record must be two NVM erase blocks")
+ASSERT(__nvm_boot_record_end <= __flash_end, "boot record past the end of the flash")
+ASSERT(__nvm_command_store_end - __nvm_command_store_start == 2 * __nvm_block_size,
+       "command store must be two NVM erase blocks")
+ASSERT(__nvm_command_store_start % __nvm_block_size == 0, "command store not on an NVM block")
+ASSERT(__flash_image_end <= __nvm_command_store_start, "code overlaps the command store blocks")
+ASSERT(__nvm_command_store_end <= __nvm_boot_record_start || __nvm_command_store_start >= __nvm_boot_record_end,
+       "command store overlaps the boot record")
+ASSERT(__nvm_command_store_start >= 0x40000 && __nvm_boot_record_start >= 0x40000,
+       "NVM records must sit in flash bank B, away from the code in bank A")
 ASSERT(__noinit_end <= __stack_limit, "static RAM runs into the stack reserve")
 ASSERT(__stack_size >= 0x4000, "stack reserve below the 16 KiB the Eigen code needs")

@@ -1,5 +1,6 @@
 // hal::Storage over the SAMD51's own flash through NVMCTRL, for the boot
-// record (the last two 8 KiB blocks, linker/samd51j19a.ld). Erase unit: one
+// record (the last two 8 KiB blocks) and the command sequence store (the two
+// below them); linker/samd51j19a.ld reserves both. Erase unit: one
 // 8 KiB block (EB). Program: within one 512 B page, through the page buffer
 // (PBC, 32-bit loads, then WP for a whole erased page or WQW per 16 B
 // quad-word otherwise). Reads are plain memory reads.

@@ -3,12 +3,14 @@
 // SAMD51 pin table). v04 differences are noted where they exist. Items marked
 // UNVERIFIED are not confirmed by a schematic read or a board test.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 
 #include "bsp_samd51/drivers/port_gpio.hpp"
 #include "bsp_samd51/drivers/sercom_i2c.hpp"
 #include "bsp_samd51/drivers/sercom_spi.hpp"
 #include "bsp_samd51/drivers/sercom_usart.hpp"
+#include "bsp_samd51/drivers/uhf_radio.hpp"
 #include "bsp_samd51/regs/adc.hpp"
 #include "bsp_samd51/regs/sercom.hpp"
 
@@ -29,6 +31,10 @@ inline constexpr PinId kRadio1Dio0 = pb(5);  // EXTINT5
 inline constexpr uint8_t kRadio1Dio0Extint = 5;
 inline constexpr PinId kRadio1Dio4 = pb(4);  // EXTINT4 (v02: not wired)
 inline constexpr uint8_t kRadio1Dio4Extint = 4;
+// SPI of radio 1: mode 0, MSB first, at most 10 MHz (SX127x, hardware-facts
+// §3.1). 8 MHz leaves margin for the open-loop DFLL behind GCLK1: from 48 MHz
+// it is BAUD 2, exactly 8 MHz.
+inline constexpr SpiConfig kRadio1Spi{SpiMode::mode0, 8000000};
 
 // --- Radio 2: CS PB09, RST PB14 on v04 and v05. The pins PB06/PB07 are named
 // for an SX1280-style radio on v04 (RF2_IO1 = DIO1, RF2_BSY = BUSY) and for an
@@ -41,6 +47,24 @@ inline constexpr uint8_t kRadio2Dio1Extint = 6;
 inline constexpr PinId kRadio2Busy = pb(7);  // EXTINT7; v05 name RF2_IO4 (no BUSY on an RFM9x)
 inline constexpr uint8_t kRadio2BusyExtint = 7;
 inline constexpr PinId kEnableRf = pa(4);  // v05 EN_RF, drive high; v04: free ADC input AIN4
+// The level that powers the radios. PyCubed's v05 software drives EN_RF high
+// "if U7" and notes low "if U21" (two load-switch footprints): high is the
+// default of its code. UNVERIFIED for a given board.
+inline constexpr bool kEnableRfOn = true;
+// After EN_RF: the SX1276 power-on reset takes about 10 ms before it answers
+// (datasheet value quoted from memory, UNVERIFIED), so the board waits that
+// long before the radio driver's own reset pulse.
+inline constexpr uint32_t kRfPowerUpUs = 10000;
+
+// Every chip select on the shared SPI bus: all are driven high before the
+// bus's first transfer, so an unused device never sees traffic as its own.
+inline constexpr PinId kSpiChipSelects[] = {kRadio1Cs, kRadio2Cs, kSdCs};
+inline constexpr size_t kSpiChipSelectCount = sizeof(kSpiChipSelects) / sizeof(kSpiChipSelects[0]);
+
+// Radio 1 as the flight board composes it (board.cpp): the SX1276 on the
+// shared bus, powered through EN_RF, DIO0 on EXTINT5.
+inline constexpr UhfRadioWiring kRadio1Wiring{kRadio1Cs,   kRadio1Reset, kRadio1Dio0, kRadio1Dio0Extint,
+                                              kRadio1Spi,  kEnableRf,    kEnableRfOn, kRfPowerUpUs};
 
 // --- I2C: SERCOM4, PB12 SDA = PAD0, PB13 SCL = PAD1, mux C (v02/v04/v05).
 // Devices: BMX160 0x68, BQ25883 charger 0x6B, ADM1176 power monitor 0x4A.

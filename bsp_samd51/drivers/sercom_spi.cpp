@@ -88,6 +88,31 @@ hal::Status SercomSpiBus::exchange(const uint8_t* tx, uint8_t* rx, size_t len) {
   return hal::Status::ok;
 }
 
+hal::Status park_chip_selects(regs::Port& port, const PinId* chip_selects, size_t count) {
+  // One OUTSET and one DIRSET per group: the lines rise together, each is
+  // high before it is driven (the configuration PortGpio gives an output).
+  uint32_t masks[regs::kPortGroups] = {};
+  hal::Status result = hal::Status::ok;
+  for (size_t i = 0; i < count; ++i) {
+    const PinId p = chip_selects[i];
+    if (!pin_valid(p)) {
+      result = hal::Status::invalid_argument;
+      continue;
+    }
+    masks[p.group] |= 1u << p.pin;
+  }
+  for (uint32_t g = 0; g < regs::kPortGroups; ++g) {
+    if (masks[g] == 0) continue;
+    regs::PortGroup& group = port.GROUP[g];
+    group.OUTSET = masks[g];
+    for (uint8_t pin = 0; pin < 32; ++pin) {
+      if ((masks[g] & (1u << pin)) != 0) group.PINCFG[pin] = regs::port::kPincfgInen;  // plain PORT pin
+    }
+    group.DIRSET = masks[g];
+  }
+  return result;
+}
+
 hal::Status SercomSpiDevice::init() {
   cs_.write(true);
   return cs_.configure(hal::PinMode::output, hal::Edge::none);

@@ -91,6 +91,12 @@ class SercomSpiBus {
   uint32_t timeouts_ = 0;
 };
 
+// A bus shared by several devices: every chip select on it high (OUT first,
+// then output, so none glitches low) before the bus's first transfer, also
+// those of devices nobody drives yet. invalid_argument (after parking the
+// valid ones) if a pin does not exist.
+hal::Status park_chip_selects(regs::Port& port, const PinId* chip_selects, size_t count);
+
 class SercomSpiDevice final : public hal::SpiDevice {
  public:
   // `delay` paces poll(); the board gives a real microsecond delay.

@@ -10,6 +10,7 @@
 
 #include "bsp_samd51/drivers/nvm_storage.hpp"
 #include "firmware/app/boot_record.hpp"
+#include "firmware/app/sequence_store.hpp"
 
 namespace swarmsat::bsp {
 namespace {
@@ -17,6 +18,7 @@ namespace {
 using regs::nvm::Cmd;
 
 constexpr uint32_t kBase = 0x0007C000;  // the boot-record blocks on the J19A
+constexpr uint32_t kCommandStoreBase = 0x00078000;  // the two blocks below them
 constexpr uint32_t kSize = 16384;
 
 struct Command {
@@ -40,6 +42,7 @@ struct NvmModel {
   uint32_t polls = 0;
   uint32_t busy_ = 0;
   uint16_t pending_flags_ = 0;
+  uint32_t base = kBase;  // NVMCTRL.ADDR of flash[0]
 
   NvmModel() {
     std::memset(flash, 0xFF, sizeof(flash));
@@ -54,7 +57,7 @@ struct NvmModel {
     return PollHook{[](void* c) { static_cast<NvmModel*>(c)->on_poll(); }, this};
   }
   NvmRegion region() {
-    return NvmRegion{flash, window, kBase, kSize};
+    return NvmRegion{flash, window, base, kSize};
   }
 
   void on_poll() {
@@ -77,7 +80,7 @@ struct NvmModel {
   void execute(uint16_t ctrlb, uint32_t addr) {
     if ((ctrlb & 0xFF00) != 0xA500) bad_key = true;
     const Cmd cmd = static_cast<Cmd>(ctrlb & 0x7F);
-    const uint32_t off = addr - kBase;
+    const uint32_t off = addr - base;
     log.push_back({cmd, off, nvm.CTRLA});
     if (cmd != Cmd::page_buffer_clear) {
       pending_flags_ = inject_flags;
@@ -322,6 +325,35 @@ TEST_F(NvmFixture, BootRecordStoreSavesAndLoadsThroughIt) {
   ASSERT_TRUE(loaded.ok());
   EXPECT_EQ(loaded.value().boot_count, 8u);
   EXPECT_EQ(loaded.value().reset_cause, hal::ResetCause::watchdog);
+}
+
+// The flight board's second NvmStorage: the command sequence store on the two
+// blocks below the boot record (linker/samd51j19a.ld), handed to the App as
+// command_store with base 0.
+TEST(NvmCommandStore, SequenceStorePersistsThroughItOnItsOwnBlocks) {
+  NvmModel m;
+  m.base = kCommandStoreBase;
+  NvmStorage nvm(m.nvm, &m.cmcc, m.region(), m.hook());
+  ASSERT_EQ(nvm.geometry().size, 2 * NvmStorage::kEraseSize);  // what the board checks
+
+  app::SequenceStore store(nvm, 0);
+  EXPECT_EQ(store.load(), hal::Status::no_device);  // erased: a first boot, ready at 0
+  ASSERT_TRUE(store.ready());
+  ASSERT_EQ(store.persist(5), hal::Status::ok);
+  ASSERT_EQ(store.persist(9), hal::Status::ok);
+  EXPECT_EQ(store.persist(9), hal::Status::invalid_argument);  // a replay never goes back in
+
+  app::SequenceStore after_reset(nvm, 0);
+  ASSERT_EQ(after_reset.load(), hal::Status::ok);
+  EXPECT_EQ(after_reset.last_accepted(), 9u);
+
+  // Every command addressed the command store's blocks, never the boot record's.
+  ASSERT_FALSE(m.log.empty());
+  for (const Command& c : m.log) {
+    EXPECT_LT(c.offset, 2 * NvmStorage::kEraseSize);
+    EXPECT_LT(kCommandStoreBase + c.offset, kBase);
+  }
+  EXPECT_FALSE(m.bad_key);
 }
 
 }  // namespace
