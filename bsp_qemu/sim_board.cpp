@@ -10,13 +10,17 @@ SimBoard::SimBoard(hal::wire::Link& link, const hal::wire::HelloAck& ack)
       watchdog_(link),
       reset_(link, ack.reset_cause),
       battery_(link, kBatteryAdcChannel),
+      solar_(link, kSolarAdcChannel),
+      dosimeter_bus_(link, hal::wire::board::kDosimeterI2cBus),
+      dosimeter_{dosimeter_bus_, hal::wire::board::kDosimeterI2cAddress},
       uhf_spi_(link, hal::wire::board::kRadioSpiBus, hal::wire::board::kUhfCs),
       uhf_reset_(link, hal::wire::board::kUhfResetPin, 0),
       uhf_dio0_(link, hal::wire::board::kUhfDio0Pin, hal::wire::board::kEventUhfDio0),
       uhf_{uhf_spi_, uhf_reset_, uhf_dio0_},
       board_{clock_,    power_, console_,  nvm_, kBootRecordBase,
              watchdog_, reset_, battery_, kBatteryDividerMilli, &uhf_,
-             &nvm_,     hal::wire::board::kNvmCommandStoreBase},
+             &nvm_,     hal::wire::board::kNvmCommandStoreBase, &solar_,
+             app::kPyCubedSolarMaPerPinVMilli, &dosimeter_},
       config_{},
       parsed_(app::parse_config(ack.config, config_, name_, sizeof(name_))) {}
 

@@ -24,6 +24,7 @@ class SimBoard {
   static constexpr uint8_t kBatteryAdcChannel = hal::wire::board::kBatteryAdc;
   // PyCubed's battery divider, 426k over 110k: 3.873 battery volts per pin volt.
   static constexpr uint32_t kBatteryDividerMilli = 3873;
+  static constexpr uint8_t kSolarAdcChannel = hal::wire::board::kSolarAdc;
 
   // Call after a successful HELLO: the constructors post configuration
   // frames, and the reset cause and configuration come from the HELLO_ACK.
@@ -43,6 +44,9 @@ class SimBoard {
   hal::wire::WireWatchdog watchdog_;
   hal::wire::WireResetInfo reset_;
   hal::wire::WireAdcChannel battery_;
+  hal::wire::WireAdcChannel solar_;
+  hal::wire::WireI2cBus dosimeter_bus_;
+  app::I2cDevice dosimeter_;
   hal::wire::WireSpiDevice uhf_spi_;
   hal::wire::WireGpioPin uhf_reset_;
   hal::wire::WireGpioPin uhf_dio0_;

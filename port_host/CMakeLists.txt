@@ -13,7 +13,9 @@ find_package(Threads REQUIRED)
 add_library(swarmsat_sim STATIC
   sim/devices/nor_flash.cpp
   sim/devices/storage_device.cpp
+  sim/devices/spi_nor_model.cpp
   sim/devices/sx1276_model.cpp
+  sim/devices/dosimeter_model.cpp
   sim/rf/lora_airtime.cpp
   sim/rf/link_budget.cpp
   sim/rf/lora_phy.cpp
@@ -22,6 +24,16 @@ add_library(swarmsat_sim STATIC
   sim/orbit/two_body_j2.cpp
   sim/orbit/ground_station.cpp
   sim/orbit/ephemeris.cpp
+  sim/orbit/sun.cpp
+  sim/power/attitude.cpp
+  sim/power/solar_array.cpp
+  sim/power/battery.cpp
+  sim/power/loads.cpp
+  sim/power/power_spec.cpp
+  sim/power/power_model.cpp
+  sim/plot/png_writer.cpp
+  sim/plot/font5x7.cpp
+  sim/plot/line_plot.cpp
   sim/ground_tool_link.cpp
   sim/rf_world.cpp
   sim/event_log.cpp
@@ -29,6 +41,7 @@ add_library(swarmsat_sim STATIC
   sim/simulator.cpp
   sim/simulator_launch.cpp
   sim/simulator_wire.cpp
+  sim/power_report.cpp
   sim/summary.cpp)
 target_include_directories(swarmsat_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(swarmsat_sim PUBLIC swarmsat_hal_wire nlohmann_json::nlohmann_json Threads::Threads)

@@ -4,6 +4,13 @@
 #include "firmware/core/invariant.hpp"
 
 namespace swarmsat::app {
+namespace {
+
+PowerPolicyConfig power_config(const AppConfig& c) {
+  return {c.low_power_enter_mv, c.low_power_enter_s, c.low_power_exit_mv, c.low_power_exit_s};
+}
+
+}  // namespace
 
 App::App(const Board& board, const AppConfig& cfg)
     : board_(board),
@@ -11,9 +18,14 @@ App::App(const Board& board, const AppConfig& cfg)
       sched_(board_.clock, board_.power),
       console_(board_.console),
       boot_store_(board_.nvm, board_.boot_record_base),
-      health_(board_, sched_, tlm_, cfg_.battery_sample_s),
+      health_(board_, sched_, tlm_),
       mode_task_(*this, cfg_),
-      heartbeat_(console_, cfg_.name, record_.boot_count, *this, tlm_) {
+      heartbeat_(console_, cfg_.name, record_.boot_count, *this, tlm_),
+      power_(board_, *this, tlm_, power_config(cfg_)) {
+  if (board_.dosimeter) {
+    dosimeter_adc_.emplace(board_.dosimeter->bus, board_.dosimeter->address);
+    dosimeter_.emplace(*dosimeter_adc_, sched_, console_, cfg_.name);
+  }
   if (board_.uhf) {
     uhf_.emplace(board_.uhf->spi, board_.uhf->reset, board_.uhf->dio0, board_.clock);
     beacon_.emplace(*uhf_, sched_, *this, tlm_, record_.boot_count, cfg_, console_);
@@ -22,9 +34,10 @@ App::App(const Board& board, const AppConfig& cfg)
     commands_.emplace(key, store, board_.command_store_base, cfg_.satellite_id, *this);
     beacon_->set_uplink_sink(&*commands_);
     beacon_->set_command_counters(&commands_->authenticator());
+    if (dosimeter_) beacon_->set_dosimeter(&*dosimeter_);
   }
-  core::Task* const tasks[kTaskCount] = {&health_, &mode_task_, &heartbeat_,
-                                         beacon_ ? &*beacon_ : nullptr};
+  core::Task* const tasks[kTaskCount] = {&health_,   &mode_task_, &heartbeat_, beacon_ ? &*beacon_ : nullptr,
+                                         &power_, dosimeter_ ? &*dosimeter_ : nullptr};
   for (uint8_t t = 0; t < kTaskCount; ++t) {
     ids_[t] = kNoTask;
     if (!tasks[t]) continue;  // this board lacks the hardware
@@ -33,15 +46,18 @@ App::App(const Board& board, const AppConfig& cfg)
     ids_[t] = id.value();
   }
   if (beacon_) beacon_->bind(ids_[kTaskBeacon]);
+  if (dosimeter_) dosimeter_->bind(ids_[kTaskDosimeter]);
 }
 
 uint32_t App::period_us(Mode m, TaskIndex t) const {
   const uint32_t ms = kTaskPeriodMs[static_cast<uint8_t>(m)][t];
   uint64_t us = uint64_t{ms} * 1000;
   if (ms == kConfigured)
-    us = t == kTaskHeartbeat ? uint64_t{cfg_.heartbeat_period_s} * 1000000
-         : t == kTaskBeacon  ? uint64_t{cfg_.beacon_period_s} * 1000000
-                             : uint64_t{cfg_.health_period_ms} * 1000;
+    us = t == kTaskHeartbeat   ? uint64_t{cfg_.heartbeat_period_s} * 1000000
+         : t == kTaskBeacon    ? uint64_t{cfg_.beacon_period_s} * 1000000
+         : t == kTaskPower     ? uint64_t{cfg_.battery_sample_s} * 1000000
+         : t == kTaskDosimeter ? uint64_t{cfg_.dosimeter_period_s} * 1000000
+                               : uint64_t{cfg_.health_period_ms} * 1000;
   // The scheduler's periods are 32-bit microseconds (71 min); longer ones
   // saturate rather than wrap into a fast rate.
   return us > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<uint32_t>(us);
@@ -105,6 +121,14 @@ void App::boot() {
   console_.line(w);
 
   enter_mode(first, why);
+  // Low power resumed for the battery stays until the battery has recovered.
+  power_.policy().assume_low(mode_ == Mode::low_power && reason_ == ModeReason::battery_low);
+  if (!power_config(cfg_).valid()) {
+    LineWriter<120> p;
+    p.str("POWER").kv("node", cfg_.name).kv("event", "config_invalid");
+    p.kv("enter_mv", power_.policy().config().enter_mv).kv("exit_mv", power_.policy().config().exit_mv);
+    console_.line(p);
+  }
 
   // The used-up command sequences, before the first window can open.
   if (commands_) (void)commands_->load();
@@ -162,6 +186,15 @@ Status App::request_mode(Mode to, ModeReason why) {
   if (!transition_allowed(mode_, to)) {
     ++refused_transitions_;
     return Status::invalid_argument;
+  }
+  if (why == ModeReason::ground_command && mode_ == Mode::low_power &&
+      !power_.policy().allows_ground_exit()) {
+    ++tlm_.ground_exits_refused;
+    LineWriter<120> w;
+    w.str("POWER").kv("node", cfg_.name).kv("event", "ground_exit_refused").kv("to", to_string(to));
+    w.ch(' ').str("vbat=").fixed(power_.policy().filtered_mv(), 3);
+    console_.line(w);
+    return Status::busy;
   }
   enter_mode(to, why);
   return Status::ok;

@@ -14,11 +14,14 @@
 #include "firmware/app/task_table.hpp"
 #include "firmware/app/telemetry.hpp"
 #include "firmware/core/scheduler.hpp"
+#include "firmware/drivers/ads122c04/ads122c04.hpp"
 #include "firmware/drivers/sx1276/sx1276.hpp"
 #include "firmware/tasks/beacon_task.hpp"
+#include "firmware/tasks/dosimeter_task.hpp"
 #include "firmware/tasks/health_task.hpp"
 #include "firmware/tasks/heartbeat_task.hpp"
 #include "firmware/tasks/mode_task.hpp"
+#include "firmware/tasks/power_task.hpp"
 
 namespace swarmsat::app {
 
@@ -48,6 +51,10 @@ class App final : public CommandPlant {
   Mode mode() const override { return mode_; }
   ModeReason mode_reason() const override { return reason_; }
   uint64_t mode_entered_us() const override { return mode_entered_us_; }
+  // Refused with invalid_argument when the mode table forbids the
+  // transition, and with busy when a ground command would take the satellite
+  // out of low power while the filtered battery is below the entry threshold
+  // (the precedence in firmware/app/power_policy.hpp).
   Status request_mode(Mode to, ModeReason why) override;
 
   // Ground commands (CommandPlant): parameters live in the App's own cfg_.
@@ -64,6 +71,14 @@ class App final : public CommandPlant {
   const SelfTestResult& selftest() const { return selftest_; }
   const Telemetry& telemetry() const { return tlm_; }
   const core::Scheduler& scheduler() const { return sched_; }
+  // The power task and its low-power policy.
+  const tasks::PowerTask& power() const { return power_; }
+  // The dosimeter task, when the board has the dosimeter's ADC; its sink
+  // (the flight log) is set with set_dosimeter_sink().
+  const tasks::DosimeterTask* dosimeter() const { return dosimeter_ ? &*dosimeter_ : nullptr; }
+  void set_dosimeter_sink(tasks::DosimeterSink* sink) {
+    if (dosimeter_) dosimeter_->set_sink(sink);
+  }
   core::TaskId task_id(TaskIndex t) const { return ids_[t]; }
   // The beacon task, when the board has a UHF radio.
   const tasks::BeaconTask* beacon() const { return beacon_ ? &*beacon_ : nullptr; }
@@ -102,6 +117,9 @@ class App final : public CommandPlant {
   tasks::HealthTask health_;
   tasks::ModeTask mode_task_;
   tasks::HeartbeatTask heartbeat_;
+  tasks::PowerTask power_;
+  std::optional<drivers::Ads122c04> dosimeter_adc_;  // only on boards with the dosimeter
+  std::optional<tasks::DosimeterTask> dosimeter_;
   std::optional<drivers::Sx1276> uhf_;        // only on boards with the radio
   std::optional<tasks::BeaconTask> beacon_;
   NoCommandStorage no_command_store_;

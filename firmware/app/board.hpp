@@ -7,6 +7,7 @@
 #include "hal/adc.hpp"
 #include "hal/clock.hpp"
 #include "hal/gpio.hpp"
+#include "hal/i2c.hpp"
 #include "hal/power.hpp"
 #include "hal/reset_info.hpp"
 #include "hal/spi.hpp"
@@ -22,6 +23,16 @@ struct UhfRadioPins {
   hal::GpioPin& reset;
   hal::GpioPin& dio0;
 };
+
+// One device on an I2C bus: the bus and the device's 7-bit address.
+struct I2cDevice {
+  hal::I2cBus& bus;
+  uint8_t address;
+};
+
+// PyCubed's L1PROG (charger current) scaling: I[mA] = V * 988 / 6040 * 1000,
+// i.e. 163.576 mA per pin volt (hardware-facts §7).
+inline constexpr uint32_t kPyCubedSolarMaPerPinVMilli = 163576;
 
 struct Board {
   hal::Clock& clock;
@@ -39,6 +50,13 @@ struct Board {
   // command is refused with storage_error (no replay protection, no commands).
   hal::Storage* command_store = nullptr;
   uint32_t command_store_base = 0;
+  // The solar / charger current (PyCubed: L1PROG on AIN7). Absent: the power
+  // task reports no charging and the beacon's solar fields stay 0.
+  hal::AdcChannel* solar_adc = nullptr;
+  uint32_t solar_ma_per_pin_v_milli = kPyCubedSolarMaPerPinVMilli;  // mA per pin volt, x1000
+  // The TID dosimeter's ADC (an ADS122C04, docs/dosimeter.md). Absent: no
+  // dosimeter task and no 'R' summary in the beacon.
+  const I2cDevice* dosimeter = nullptr;
 };
 
 struct AppConfig {
@@ -47,7 +65,15 @@ struct AppConfig {
   uint32_t safe_dwell_s = 3600;        // safe mode after a reset leaves itself after this
   uint32_t heartbeat_period_s = 60;
   uint32_t health_period_ms = 1000;
-  uint32_t battery_sample_s = 10;
+  uint32_t battery_sample_s = 10;      // the power task's period
+  // Low-power policy (firmware/app/power_policy.hpp): enter below
+  // low_power_enter_mv held for low_power_enter_s, leave above
+  // low_power_exit_mv held for low_power_exit_s. Defaults for a 2S Li-ion pack.
+  uint32_t low_power_enter_mv = 7200;
+  uint32_t low_power_enter_s = 60;
+  uint32_t low_power_exit_mv = 7600;
+  uint32_t low_power_exit_s = 300;
+  uint32_t dosimeter_period_s = 30;    // V-R3x read its dosimeter every 30 s
   uint32_t watchdog_timeout_ms = 8000;
   bool inject_selftest_fault = false;  // test hook: proves a failing POST is noticed
   uint8_t satellite_id = 0x3A;         // beacon source id (V-R3x: 0x3A..0x3C)

@@ -26,6 +26,10 @@ bool parse_u32(const char* s, size_t len, uint32_t& out) {
 
 // Task periods are 32-bit microseconds in the scheduler.
 constexpr uint32_t kMaxPeriodS = 4294;
+// Low-power thresholds: a battery of up to 20 V; holds of up to a day.
+// (Whether exit is above enter is the App's check: the keys come one by one.)
+constexpr uint32_t kMaxBatteryMv = 20000;
+constexpr uint32_t kMaxHoldS = 86400;
 
 }  // namespace
 
@@ -85,6 +89,21 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
     } else if (same(key, klen, "command_window_s")) {
       ok = parse_u32(val, vlen, n) && n <= 60;
       if (ok) cfg.command_window_s = n;
+    } else if (same(key, klen, "low_power_enter_mv")) {
+      ok = parse_u32(val, vlen, n) && n > 0 && n <= kMaxBatteryMv;
+      if (ok) cfg.low_power_enter_mv = n;
+    } else if (same(key, klen, "low_power_enter_s")) {
+      ok = parse_u32(val, vlen, n) && n <= kMaxHoldS;
+      if (ok) cfg.low_power_enter_s = n;
+    } else if (same(key, klen, "low_power_exit_mv")) {
+      ok = parse_u32(val, vlen, n) && n > 0 && n <= kMaxBatteryMv;
+      if (ok) cfg.low_power_exit_mv = n;
+    } else if (same(key, klen, "low_power_exit_s")) {
+      ok = parse_u32(val, vlen, n) && n <= kMaxHoldS;
+      if (ok) cfg.low_power_exit_s = n;
+    } else if (same(key, klen, "dosimeter_period_s")) {
+      ok = parse_u32(val, vlen, n) && n > 0 && n <= kMaxPeriodS;
+      if (ok) cfg.dosimeter_period_s = n;
     } else if (same(key, klen, "inject_selftest_fault")) {
       ok = parse_u32(val, vlen, n) && n <= 1;
       if (ok) cfg.inject_selftest_fault = n == 1;

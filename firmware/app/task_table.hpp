@@ -7,23 +7,38 @@
 
 namespace swarmsat::app {
 
-enum TaskIndex : uint8_t { kTaskHealth = 0, kTaskMode, kTaskHeartbeat, kTaskBeacon, kTaskCount };
+enum TaskIndex : uint8_t {
+  kTaskHealth = 0,
+  kTaskMode,
+  kTaskHeartbeat,
+  kTaskBeacon,
+  kTaskPower,
+  kTaskDosimeter,
+  kTaskCount
+};
 
-// Priorities: higher runs first when several are due at once.
-inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100};
+// Priorities: higher runs first when several are due at once. Power before
+// the mode keeper, so a battery decision and a timed one at the same instant
+// are taken in that order; the dosimeter after the beacon, which then sends
+// the reading finished before it.
+inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60};
 
 // Periods in milliseconds; a value of 1 means "the configured period"
-// (health_period_ms, heartbeat_period_s, beacon_period_s) so AppConfig can
-// tune them. The beacon is silent in deploy (the deployer's quiet time) and
-// slows to 2 minutes in low power.
+// (health_period_ms, heartbeat_period_s, beacon_period_s, battery_sample_s,
+// dosimeter_period_s) so AppConfig can tune them. The beacon is silent in
+// deploy (the deployer's quiet time) and slows to 2 minutes in low power.
+// The power task runs in every mode (it is what leaves low power). The
+// dosimeter keeps its 30 s everywhere, low power included: one reading costs
+// about 150 ms of an ADC drawing well under a milliamp, and V-R3x read its
+// dosimeter every 30 s; its data are the mission's.
 inline constexpr uint32_t kConfigured = 1;
 inline constexpr uint32_t kTaskPeriodMs[kModeCount][kTaskCount] = {
-    //               health       mode  heartbeat    beacon
-    /* deploy    */ {kConfigured, 1000, kConfigured, 0},
-    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured},
-    /* low_power */ {kConfigured, 1000, 300000, 120000},
-    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured},
-    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured},
+    //               health       mode  heartbeat    beacon       power        dosimeter
+    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured},
+    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured},
+    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured},
+    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured},
+    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured},
 };
 
 }  // namespace swarmsat::app

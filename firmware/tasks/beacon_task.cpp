@@ -39,22 +39,33 @@ comms::Beacon BeaconTask::build(uint64_t now_us) const {
   b.gs_messages_received = stats_.uplinks;
   b.err_beacon = stats_.tx_failures + stats_.radio_failures;
   b.phase = phase_of(modes_.mode());
-  b.low_battery = modes_.mode() == app::Mode::low_power;
-  b.battery_percent = battery_percent(tlm_.battery_mv);
+  // The power task's state (firmware/app/power_policy.hpp): the policy's
+  // battery latch, not the mode (a ground-commanded low power on a good
+  // battery is not a low battery); the charger current only while charging.
+  b.low_battery = tlm_.battery_low;
+  b.solar_charging = tlm_.solar_charging;
+  b.solar_current_ma = tlm_.solar_charging ? tlm_.solar_ma : 0;
+  b.battery_percent =
+      battery_percent(tlm_.battery_filtered_mv ? tlm_.battery_filtered_mv : tlm_.battery_mv);
   b.last_gs_rssi_dbm = stats_.last_uplink_rssi_dbm;
   b.crc_errors = stats_.uplink_crc_errors;
   // Ground-command rejections, all reasons (DESIGN.md §7: beaconed); by
   // reason in the 'C' summary.
   b.state_errors = auth_ ? auth_->rejections().total : 0;
-  // Two rotating summaries of ours, alternating: 'H' on even packet ids.
-  if (packet_id_ % 2 == 0) {
+  // Dosimeter readings that failed (the flown "radiation" task nibble).
+  b.err_radiation = dosimeter_ ? dosimeter_->stats().failed_readings : 0;
+  // Rotating summaries of ours: 'H', 'C' (and 'R' once the dosimeter has a
+  // reading) by packet id.
+  const bool radiation = dosimeter_ && dosimeter_->has_valid_reading();
+  const uint32_t slot = packet_id_ % (radiation ? 3 : 2);
+  if (slot == 0) {
     comms::HealthSummary h;
     h.overruns = tlm_.total_overruns;
     h.cpu_permille = tlm_.cpu_permille;
     h.worst_run_us = tlm_.worst_run_us;
     h.mode = static_cast<uint8_t>(modes_.mode());
     b.summary = comms::Summary::of(h);
-  } else {
+  } else if (slot == 1) {
     comms::CommandSummary c;
     if (auth_) {
       const comms::RejectionCounters& r = auth_->rejections();
@@ -69,6 +80,8 @@ comms::Beacon BeaconTask::build(uint64_t now_us) const {
       c.accepted = auth_->accepted();
     }
     b.summary = comms::Summary::of(c);
+  } else {
+    b.summary = comms::Summary::of(radiation_summary_of(*dosimeter_->latest()));
   }
   return b;
 }

@@ -24,6 +24,7 @@
 #include "firmware/comms/command_frame.hpp"
 #include "firmware/core/scheduler.hpp"
 #include "firmware/drivers/sx1276/sx1276.hpp"
+#include "firmware/tasks/dosimeter_task.hpp"
 
 namespace swarmsat::tasks {
 
@@ -71,6 +72,10 @@ class BeaconTask final : public core::Task {
   void set_uplink_sink(UplinkSink* sink) { sink_ = sink; }
   // The command counters the beacon reports (state_errors, the 'C' summary).
   void set_command_counters(const comms::CommandAuthenticator* auth) { auth_ = auth; }
+  // The dosimeter whose latest reading the 'R' summary carries (rotating
+  // 'H', 'C', 'R' by packet id mod 3 while it has a valid reading; 'H' and
+  // 'C' alternate otherwise).
+  void set_dosimeter(const DosimeterTask* d) { dosimeter_ = d; }
   const BeaconStats& stats() const { return stats_; }
   // The beacon as it would be sent now (pure: for tests and the ground).
   comms::Beacon build(uint64_t now_us) const;
@@ -94,6 +99,7 @@ class BeaconTask final : public core::Task {
   app::Console& console_;
   UplinkSink* sink_ = nullptr;
   const comms::CommandAuthenticator* auth_ = nullptr;
+  const DosimeterTask* dosimeter_ = nullptr;
   core::TaskId id_ = 0;
   State state_ = State::idle;
   bool radio_ready_ = false;

@@ -1,5 +1,6 @@
-// Health: kicks the watchdog, samples the battery and gathers the scheduler's
-// counters into Telemetry, once a second in every mode.
+// Health: kicks the watchdog and gathers the scheduler's counters into
+// Telemetry, once a second in every mode. (The battery belongs to the power
+// task.)
 #pragma once
 #include "firmware/app/board.hpp"
 #include "firmware/app/telemetry.hpp"
@@ -9,9 +10,8 @@ namespace swarmsat::tasks {
 
 class HealthTask final : public core::Task {
  public:
-  HealthTask(const app::Board& board, const core::Scheduler& sched, app::Telemetry& tlm,
-             uint32_t battery_period_s)
-      : board_(board), sched_(sched), tlm_(tlm), battery_period_s_(battery_period_s) {}
+  HealthTask(const app::Board& board, const core::Scheduler& sched, app::Telemetry& tlm)
+      : board_(board), sched_(sched), tlm_(tlm) {}
   const char* name() const override { return "health"; }
   void run(const core::RunContext& ctx) override;
 
@@ -19,8 +19,6 @@ class HealthTask final : public core::Task {
   const app::Board& board_;
   const core::Scheduler& sched_;
   app::Telemetry& tlm_;
-  uint32_t battery_period_s_;
-  uint64_t next_battery_us_ = 0;
 };
 
 }  // namespace swarmsat::tasks

@@ -16,6 +16,14 @@ inline constexpr uint32_t kNvmSize = 32768;
 inline constexpr uint32_t kNvmBootRecordBase = 0;
 inline constexpr uint32_t kNvmCommandStoreBase = 16384;
 inline constexpr uint8_t kBatteryAdc = 0;
+// The solar / charger current (PyCubed L1PROG, AIN7), at the ADC pin: the
+// node reads millivolts and scales them by 988/6040 mA per mV.
+inline constexpr uint8_t kSolarAdc = 1;
+
+// The TID dosimeter's ADC (TI ADS122C04, A0 = A1 = DGND) on I2C bus 0
+// (docs/dosimeter.md).
+inline constexpr uint8_t kDosimeterI2cBus = 0;
+inline constexpr uint8_t kDosimeterI2cAddress = 0x40;
 
 // UHF radio (SX1276) on SPI bus 0, chip select 0.
 inline constexpr uint8_t kRadioSpiBus = 0;

@@ -46,6 +46,9 @@ int run_node_on_fd(int fd) {
   hal::wire::WireWatchdog watchdog(link);
   hal::wire::WireResetInfo reset(link, ack.reset_cause);
   hal::wire::WireAdcChannel battery(link, hb::kBatteryAdc);
+  hal::wire::WireAdcChannel solar(link, hb::kSolarAdc);
+  hal::wire::WireI2cBus dosimeter_bus(link, hb::kDosimeterI2cBus);
+  const app::I2cDevice dosimeter{dosimeter_bus, hb::kDosimeterI2cAddress};
   hal::wire::WireSpiDevice uhf_spi(link, hb::kRadioSpiBus, hb::kUhfCs);
   hal::wire::WireGpioPin uhf_reset(link, hb::kUhfResetPin, 0);
   hal::wire::WireGpioPin uhf_dio0(link, hb::kUhfDio0Pin, hb::kEventUhfDio0);
@@ -56,8 +59,9 @@ int run_node_on_fd(int fd) {
   cfg.name = name;
   app::parse_config(ack.config, cfg, name, sizeof(name));
 
-  const app::Board hw{clock,   power, console, nvm, hb::kNvmBootRecordBase, watchdog,
-                      reset,   battery, 3873, &uhf, &nvm, hb::kNvmCommandStoreBase};
+  const app::Board hw{clock,  power,   console, nvm,  hb::kNvmBootRecordBase, watchdog,
+                      reset,  battery, 3873,    &uhf, &nvm,                   hb::kNvmCommandStoreBase,
+                      &solar, app::kPyCubedSolarMaPerPinVMilli, &dosimeter};
   auto app = std::make_unique<app::App>(hw, cfg);
   const app::RunOutcome outcome = app->run();
   const int code = link.broken() && !outcome.clean_shutdown ? 6 : outcome.exit_code();

@@ -66,6 +66,10 @@ class RfWorld {
   void finish(uint64_t t_us);
 
   const rf::RfChannel& channel() const { return channel_; }
+  // A node's truth position (ECI, metres) and whether it has an orbit.
+  bool has_orbit(size_t node) const { return orbits_[node] != nullptr; }
+  orbit::Vec3 position_of(size_t node, uint64_t t_us) const { return position(static_cast<rf::NodeId>(node), t_us); }
+  double epoch_jd() const { return epoch_jd_; }
   std::vector<StationSummary> station_summaries() const;
   bool has_stations() const { return !stations_.empty(); }
 

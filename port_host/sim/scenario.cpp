@@ -202,9 +202,16 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
     }
     if (n.contains("orbit")) spec.orbit = parse_orbit(n.at("orbit"), origin, where + ".orbit");
     if (n.contains("uhf")) spec.uhf = parse_uhf(n.at("uhf"), origin, where + ".uhf");
+    if (n.contains("power")) {
+      spec.has_power = true;
+      spec.power = power::parse_power_spec(n.at("power"), origin, where + ".power");
+      spec.power.loads.uhf_external_pa_db = spec.uhf.external_pa_db;
+      if (!spec.power.battery.initial_soc)  // start where battery_v says
+        spec.power.battery.initial_soc = power::Battery(spec.power.battery).soc_for_ocv(spec.battery_v);
+    }
     for (auto it = n.begin(); it != n.end(); ++it) {
-      static const std::set<std::string> node_keys = {"name",   "kind",    "elf",   "battery_v",
-                                                      "config", "devices", "orbit", "uhf"};
+      static const std::set<std::string> node_keys = {"name",    "kind",  "elf", "battery_v", "config",
+                                                      "devices", "orbit", "uhf", "power"};
       if (!node_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
     }
     s.nodes.push_back(std::move(spec));

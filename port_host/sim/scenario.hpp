@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "port_host/sim/power/power_spec.hpp"
+
 namespace swarmsat::sim {
 
 // A truth orbit from classical elements (two-body + J2 for now; the
@@ -39,6 +41,10 @@ struct NodeSpec {
   std::vector<std::string> devices;  // models on the node's buses: "sx1276"
   OrbitSpec orbit;
   UhfFrontEndSpec uhf;
+  // The power model (docs/power-model.md); absent: the battery is fixed at
+  // battery_v and nothing is charged or drawn.
+  bool has_power = false;
+  power::PowerSpec power;
 };
 
 // A ground station: a site, an elevation mask, a UHF radio and the socket

@@ -14,6 +14,7 @@
 #include "hal/wire/codec.hpp"
 #include "port_host/sim/devices/device_model.hpp"
 #include "port_host/sim/devices/sx1276_model.hpp"
+#include "port_host/sim/power/power_model.hpp"
 #include "port_host/sim/simulator.hpp"
 
 namespace swarmsat::sim::detail {
@@ -93,6 +94,16 @@ struct Simulator::Node {
   Sx1276Model* uhf = nullptr;  // owned by `devices` when the scenario gives one
   std::map<uint8_t, uint32_t> adc_mv;
   std::map<uint8_t, std::vector<uint8_t>> uart_rx;  // bytes waiting for the next WAKE
+  // the power model (scenario "power"): battery, solar input, loads
+  std::unique_ptr<power::PowerModel> power;
+  bool browned_out = false;  // the battery collapsed: the node is off until it recovers
+  struct PowerSample {
+    double t_s, battery_v, soc, solar_ma;
+    int mode;
+  };
+  std::vector<PowerSample> power_samples;  // one a minute, for the summary plot
+  uint64_t next_power_sample_us = 0;
+  int mode_index = -1;  // the node's mode from its MODE lines (-1: booting)
   // the node's watchdog
   bool wdt_started = false;
   uint64_t wdt_timeout_us = 0, wdt_last_kick = 0;

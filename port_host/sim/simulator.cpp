@@ -30,10 +30,12 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
     : scenario_(std::move(scenario)), opt_(std::move(options)) {
   if (opt_.launch.empty()) opt_.launch = scenario_.launch;
   end_us_ = static_cast<uint64_t>(scenario_.duration_s * 1e6 + 0.5);
-  bool radios = !scenario_.ground_stations.empty();
+  // The radio world also holds the truth orbits, which the power model needs.
+  bool world = !scenario_.ground_stations.empty();
   for (const NodeSpec& spec : scenario_.nodes)
-    radios = radios || std::find(spec.devices.begin(), spec.devices.end(), "sx1276") != spec.devices.end();
-  if (radios)
+    world = world || spec.orbit.present || spec.has_power ||
+            std::find(spec.devices.begin(), spec.devices.end(), "sx1276") != spec.devices.end();
+  if (world)
     rf_ = std::make_unique<RfWorld>(scenario_, end_us_, opt_.out_dir,
                                     [this](uint64_t t, size_t index, const std::string& who, const std::string& kind,
                                            const std::string& text) { log_.add(t, index, who, kind, text); });
@@ -48,6 +50,11 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
         NorGeometry{hal::wire::board::kNvmSize, 512, 8192}, StorageTiming{}, n->seed);
     // Battery through the PyCubed divider (316k over 110k) at ADC channel 0.
     n->adc_mv[0] = static_cast<uint32_t>(n->spec.battery_v * 1000.0 * 110.0 / 426.0 + 0.5);
+    if (n->spec.has_power) {
+      n->power = std::make_unique<power::PowerModel>(n->spec.power, n->seed);
+      n->sum.has_power = true;
+      n->sum.battery_v_min = 1e9;
+    }
     n->sum.name = n->spec.name;
     n->sum.kind = n->spec.kind;
     for (const std::string& dev : n->spec.devices)
@@ -79,6 +86,7 @@ void Simulator::attach_uhf_radio(Node& n) {
   model->set_rx_listener([this, raw](uint64_t at_us, const Sx1276Model::RxState& st) {
     rf_->on_rx_state(raw->index, at_us, st);
   });
+  model->set_mode_listener([this, raw](uint64_t at_us) { set_radio_load(*raw, at_us); });
   n.gpio.on_write(hb::kUhfResetPin, [raw](bool level) { raw->uhf->set_reset_line(raw->local_us, level); });
   n.devices.add_timed(*model);
   n.devices.attach_spi(hb::kRadioSpiBus, hb::kUhfCs, std::move(model));
@@ -115,6 +123,44 @@ uint64_t Simulator::horizon(const Node& n) const {
     }
   }
   return std::max(h, n.local_us);
+}
+
+void Simulator::advance_power(Node& n, uint64_t t_us) {
+  if (!n.power) return;
+  const double t_s = static_cast<double>(t_us) / 1e6;
+  if (rf_->has_orbit(n.index))
+    n.power->advance(t_s, [this, &n](double ts) { return rf_->position_of(n.index, static_cast<uint64_t>(ts * 1e6)); },
+                     rf_->epoch_jd());
+  else
+    n.power->advance_unlit(t_s);
+  const double v = n.power->battery_v();
+  n.sum.battery_v_min = std::min(n.sum.battery_v_min, v);
+  while (n.next_power_sample_us <= t_us) {
+    n.power_samples.push_back({static_cast<double>(n.next_power_sample_us) / 1e6, v, n.power->soc(),
+                               n.power->solar_current_ma(), n.mode_index});
+    n.next_power_sample_us += 60000000;
+  }
+  // The pack collapsed: the board loses power until the battery recovers.
+  if (n.power->brown_out() && !n.browned_out && n.state != Node::State::off &&
+      n.state != Node::State::finished && !n.shutting_down)
+    n.browned_out = true;
+}
+
+void Simulator::set_radio_load(Node& n, uint64_t t_us) {
+  if (!n.power || !n.uhf) return;
+  advance_power(n, t_us);
+  using power::RadioState;
+  RadioState st = RadioState::standby;
+  switch (n.uhf->mode()) {
+    case Sx1276Model::Mode::sleep: st = RadioState::sleep; break;
+    case Sx1276Model::Mode::tx: st = RadioState::tx; break;
+    case Sx1276Model::Mode::rx_continuous:
+    case Sx1276Model::Mode::rx_single:
+    case Sx1276Model::Mode::cad: st = RadioState::rx; break;
+    default: st = RadioState::standby; break;
+  }
+  if (n.uhf->in_reset()) st = RadioState::sleep;  // held in reset: no oscillator, ~sleep current
+  n.power->loads().set_sx1276(st, n.uhf->tx_power_dbm());
 }
 
 uint64_t Simulator::radio_base_us(const Node& k) const {
@@ -183,6 +229,10 @@ void Simulator::apply_faults() {
       } else {
         log(n, "power", "off off_s=" + std::to_string(static_cast<uint64_t>(f.off_s)));
         if (n.uhf) n.uhf->set_reset_line(n.local_us, false);  // the radio loses power too
+        if (n.power) {
+          advance_power(n, n.local_us);
+          n.power->loads().power_off();
+        }
         n.state = Node::State::finished;
         n.console.flush();
         stop(n);
@@ -253,6 +303,26 @@ const SimSummary& Simulator::run() {
         restart(n, hal::ResetCause::watchdog, "watchdog");
         continue;
       }
+      if (n.browned_out && n.state != Node::State::off && n.state != Node::State::finished) {
+        log(n, "power", "brown_out battery_v=" + std::to_string(n.power->battery_v()));
+        ++n.sum.brown_outs;
+        n.state = Node::State::finished;
+        n.console.flush();
+        stop(n);
+        if (n.uhf) n.uhf->set_reset_line(n.local_us, false);
+        n.power->loads().power_off();
+        n.state = Node::State::off;
+        n.power_on_at = now_us_ + 60000000;  // looked at again every minute
+        continue;
+      }
+      if (n.state == Node::State::off && n.power_on_at <= now_us_ && n.browned_out) {
+        advance_power(n, now_us_);
+        if (n.power->brown_out()) {
+          n.power_on_at = now_us_ + 60000000;
+          continue;
+        }
+        n.browned_out = false;
+      }
       if (n.state == Node::State::off && n.power_on_at <= now_us_) {
         n.local_us = std::max(n.local_us, n.power_on_at);
         n.power_on_at = kNever;
@@ -320,6 +390,14 @@ const SimSummary& Simulator::run() {
     for (auto& np : nodes_)
       np->sum.radio_not_listening = static_cast<uint32_t>(c.not_listening(static_cast<rf::NodeId>(np->index)));
   }
+  for (auto& np : nodes_) {
+    Node& n = *np;
+    if (!n.power) continue;
+    advance_power(n, end_us_);
+    n.sum.battery_v_end = n.power->battery_v();
+    n.sum.soc_end = n.power->soc();
+  }
+  write_power_plot();
   summary_.scenario = scenario_.name;
   summary_.seed = scenario_.seed;
   summary_.simulated_s = static_cast<double>(end_us_) / 1e6;

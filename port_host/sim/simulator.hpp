@@ -57,6 +57,10 @@ struct NodeSummary {
   uint32_t radio_rx_crc_errors = 0;
   uint32_t radio_missed = 0;  // reached the chip while it could not take it
   uint32_t radio_not_listening = 0;  // in reach while the radio was not listening (channel)
+  // With a power model: the battery over the run, and brown-outs.
+  bool has_power = false;
+  double battery_v_min = 0, battery_v_end = 0, soc_end = 0;
+  uint32_t brown_outs = 0, low_power_entries = 0;
   int exit_code = -1;
   bool clean_shutdown = false;
   uint64_t requests = 0, waits = 0, wire_errors = 0;
@@ -111,6 +115,9 @@ class Simulator {
   uint64_t horizon(const Node& n) const;
   void attach_uhf_radio(Node& n);
   uint64_t radio_base_us(const Node& k) const;
+  void advance_power(Node& n, uint64_t t_us);
+  void set_radio_load(Node& n, uint64_t t_us);
+  void write_power_plot() const;
   void deliver_rf();
   static uint64_t fault_us(const Fault& f);
   void apply_faults();

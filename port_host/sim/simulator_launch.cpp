@@ -27,6 +27,11 @@ void Simulator::launch(Node& n, hal::ResetCause cause) {
   n.uart_rx.clear();
   n.local_us = std::max(n.local_us, now_us_);
   n.horizon_us = n.local_us;
+  if (n.power) {  // the board powers up: every load at its power-on state
+    advance_power(n, n.local_us);
+    n.power->loads().power_on_defaults();
+    if (n.uhf) set_radio_load(n, n.local_us);
+  }
   if (n.spec.kind == "qemu") {
     launch_qemu(n);
   } else if (opt_.launch == "thread") {

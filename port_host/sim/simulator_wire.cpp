@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <sstream>
 
+#include "hal/wire/board_map.hpp"
 #include "hal/wire/protocol.hpp"
 #include "port_host/sim/sim_node.hpp"
 
@@ -280,6 +281,14 @@ void Simulator::handle(Node& n, const FrameView& f) {
     case Type::adc_read: {
       const uint8_t ch = r.u8();
       std::vector<uint8_t> body;
+      namespace hb = hal::wire::board;
+      if (n.power && (ch == hb::kBatteryAdc || ch == hb::kSolarAdc)) {  // from the power model
+        advance_power(n, n.local_us);
+        body.push_back(static_cast<uint8_t>(Status::ok));
+        put_u32(body, ch == hb::kBatteryAdc ? n.power->battery_adc_mv() : n.power->solar_adc_mv());
+        send(n, Type::adc_value, body);
+        break;
+      }
       auto it = n.adc_mv.find(ch);
       body.push_back(static_cast<uint8_t>(it == n.adc_mv.end() ? Status::no_device : Status::ok));
       put_u32(body, it == n.adc_mv.end() ? 0 : it->second);
@@ -421,7 +430,12 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
     ++n.sum.heartbeats;
   } else if (word == "MODE") {
     ++n.sum.mode_changes;
+    if (n.power) advance_power(n, n.local_us);  // the minutes before carry the mode it leaves
     n.sum.last_mode = fields(line)["to"];
+    static const char* const kModes[] = {"deploy", "nominal", "low_power", "downlink", "safe"};
+    for (int i = 0; i < 5; ++i)
+      if (n.sum.last_mode == kModes[i]) n.mode_index = i;
+    if (n.sum.last_mode == "low_power") ++n.sum.low_power_entries;
   } else if (word == "STATS") {
     auto f = fields(line);
     TaskSummary& t = n.sum.tasks[f["task"]];

@@ -50,6 +50,15 @@ std::string format_summary(const SimSummary& s) {
                     n.name.c_str(), n.radio_rx, n.radio_rx_crc_errors, n.radio_not_listening + n.radio_missed);
       o << buf;
     }
+  for (const NodeSummary& n : s.nodes)
+    if (n.has_power) {
+      std::snprintf(buf, sizeof(buf),
+                    "%-12s battery %.2f V at the end (min %.2f V), charge %.0f%%, low-power entries %u, "
+                    "brown-outs %u\n",
+                    n.name.c_str(), n.battery_v_end, n.battery_v_min, 100.0 * n.soc_end, n.low_power_entries,
+                    n.brown_outs);
+      o << buf;
+    }
   for (const StationSummary& st : s.stations) {
     std::string from;
     for (const auto& [name, count] : st.heard_from)
@@ -91,6 +100,13 @@ std::string summary_json(const SimSummary& s) {
     jn["radio_rx_crc_errors"] = n.radio_rx_crc_errors;
     jn["radio_missed"] = n.radio_missed;
     jn["radio_not_listening"] = n.radio_not_listening;
+    if (n.has_power) {
+      jn["battery_v_end"] = n.battery_v_end;
+      jn["battery_v_min"] = n.battery_v_min;
+      jn["soc_end"] = n.soc_end;
+      jn["low_power_entries"] = n.low_power_entries;
+      jn["brown_outs"] = n.brown_outs;
+    }
     jn["exit_code"] = n.exit_code;
     jn["clean_shutdown"] = n.clean_shutdown;
     jn["requests"] = n.requests;

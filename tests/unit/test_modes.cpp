@@ -373,11 +373,12 @@ TEST(App, CleanShutdownThenRebootResumesNominal) {
     ASSERT_EQ(first.app->mode(), Mode::nominal);
     first.app->shutdown();
     const auto stats = first.uart.lines_starting("STATS");
-    ASSERT_EQ(stats.size(), 3u);
+    ASSERT_EQ(stats.size(), 4u);
     EXPECT_EQ(stats[0].rfind("STATS node=sat-a task=health runs=6 overruns=0", 0), 0u) << stats[0];
     EXPECT_EQ(stats[1].rfind("STATS node=sat-a task=mode runs=6 overruns=0", 0), 0u) << stats[1];
     EXPECT_EQ(stats[2].rfind("STATS node=sat-a task=heartbeat runs=3 overruns=0", 0), 0u)
         << stats[2];
+    EXPECT_EQ(stats[3].rfind("STATS node=sat-a task=power runs=6 overruns=0", 0), 0u) << stats[3];
     const auto down = first.uart.lines_starting("SHUTDOWN");
     ASSERT_EQ(down.size(), 1u);
     EXPECT_EQ(down[0], "SHUTDOWN node=sat-a clean=1 boot=1");

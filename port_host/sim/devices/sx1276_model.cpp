@@ -122,6 +122,11 @@ Sx1276Model::RxState Sx1276Model::rx_state() const {
 }
 
 void Sx1276Model::notify_rx(uint64_t at_us) {
+  const uint8_t key = static_cast<uint8_t>((regs_[kOpMode] & 0x87) | (in_reset_ ? 0x40 : 0));
+  if (key != last_mode_key_) {
+    last_mode_key_ = key;
+    if (mode_listener_) mode_listener_(at_us);
+  }
   const RxState now = rx_state();
   if (now == last_rx_) return;
   last_rx_ = now;

@@ -68,6 +68,9 @@ class Sx1276Model final : public SpiModel, public TimedModel {
     bool operator==(const RxState&) const = default;
   };
   RxState rx_state() const;
+  // Called with the time whenever the operating mode or the reset state
+  // changes (for the power model: sleep, standby, RX and TX draw differently).
+  void set_mode_listener(std::function<void(uint64_t at_us)> f) { mode_listener_ = std::move(f); }
   // Called with the time whenever rx_state() changes.
   void set_rx_listener(std::function<void(uint64_t at_us, const RxState&)> f) { rx_listener_ = std::move(f); }
 
@@ -134,6 +137,8 @@ class Sx1276Model final : public SpiModel, public TimedModel {
   std::function<void(const TxFrame&)> tx_listener_;
   std::function<void(uint64_t, const RxState&)> rx_listener_;
   RxState last_rx_{};
+  std::function<void(uint64_t)> mode_listener_;
+  uint8_t last_mode_key_ = 0xFF;
 };
 
 }  // namespace swarmsat::sim

@@ -1,0 +1,259 @@
+// firmware/log/log_record: the flight log's byte formats against the golden
+// vectors of docs/formats/log-records.md (derived there with Python's
+// zlib.crc32), both ways, and the rejection of anything that is not a
+// record.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "firmware/log/log_record.hpp"
+#include "hal/crc.hpp"
+#include "support/hex.hpp"
+
+namespace {
+
+namespace fl = swarmsat::flight_log;
+using swarmsat::test::hex;
+using swarmsat::test::unhex;
+using Bytes = std::vector<uint8_t>;
+
+// --- the golden vectors of docs/formats/log-records.md ---------------------------
+const char* const kPowerRecord =
+    "a5 0e 01 00 00 00 87 d6 12 00 00 00 7a 30 d3 2a"
+    "b5 1d b4 00 a4 1f a4 01 e4 0c 66 08 01 03";
+const char* const kEventRecord =
+    "a6 0f 04 03 02 01 00 5c 26 05 00 00 31 c3 e8 66"
+    "02 01 02 07 ef be ad de 2a 00 00 00 77 64 74";
+const char* const kDosimeterRecord =
+    "a4 0c 07 00 00 00 00 00 00 00 00 00 7b fe ec 21"
+    "00 00 d2 04 f0 49 02 00 da fd 0c 00";
+const char* const kEmptyGpsRecord = "a1 00 ff ff ff ff ff ff ff ff ff ff 32 e5 e8 74";
+const char* const kSectorHeader = "53 57 4c 47 01 0c ff ff 05 00 00 00 4c f9 b4 4d";
+
+fl::PowerSample golden_power() {
+  fl::PowerSample p;
+  p.battery_mv = 7605;
+  p.battery_ma = 180;
+  p.solar_mv = 8100;
+  p.solar_ma = 420;
+  p.bus_mv = 3300;
+  p.battery_temp_cc = 2150;
+  p.mode = 1;
+  p.flags = fl::kPowerCharging | fl::kPowerSunlit;
+  return p;
+}
+
+fl::EventRecord golden_event() {
+  fl::EventRecord e;
+  e.code = 0x0102;
+  e.severity = fl::EventSeverity::warning;
+  e.source = 7;
+  e.arg0 = 0xDEADBEEF;
+  e.arg1 = 42;
+  e.text_len = 3;
+  std::memcpy(e.text, "wdt", 3);
+  return e;
+}
+
+fl::DosimeterSample golden_dose() {
+  fl::DosimeterSample d;
+  d.channel = 0;
+  d.flags = 0;
+  d.raw_mv = 1234;
+  d.dose_ugy = 150000;
+  d.sensor_temp_cc = -550;
+  d.rate_ugy_per_h = 12;
+  return d;
+}
+
+Bytes encode(uint8_t type, uint32_t seq, uint64_t ts, const Bytes& payload) {
+  Bytes out(fl::kMaxRecordSize + 8, 0xEE);
+  const size_t n = fl::encode_record(type, seq, ts, payload.data(), payload.size(), out.data(), out.size());
+  out.resize(n);
+  return out;
+}
+
+TEST(LogRecordGolden, PowerSampleEncodesToTheDocumentedBytes) {
+  Bytes payload(fl::kPowerSampleSize);
+  fl::encode_power_sample(golden_power(), payload.data());
+  EXPECT_EQ(hex(payload.data(), payload.size(), " "), "b5 1d b4 00 a4 1f a4 01 e4 0c 66 08 01 03");
+  const Bytes rec = encode(static_cast<uint8_t>(fl::RecordType::power_sample), 1, 1234567, payload);
+  EXPECT_EQ(rec, unhex(kPowerRecord));
+}
+
+TEST(LogRecordGolden, PowerSampleDecodesFromTheDocumentedBytes) {
+  const Bytes rec = unhex(kPowerRecord);
+  fl::RecordHeader h;
+  const uint8_t* payload = nullptr;
+  ASSERT_TRUE(fl::decode_record(rec.data(), rec.size(), h, &payload));
+  EXPECT_EQ(h.type, static_cast<uint8_t>(fl::RecordType::power_sample));
+  EXPECT_EQ(h.length, 14);
+  EXPECT_EQ(h.seq, 1u);
+  EXPECT_EQ(h.timestamp_ms, 1234567u);
+  EXPECT_EQ(h.crc, 0x2AD3307Au);
+  EXPECT_EQ(h.size(), rec.size());
+  fl::PowerSample p;
+  ASSERT_TRUE(fl::decode_power_sample(payload, h.length, p));
+  const fl::PowerSample want = golden_power();
+  EXPECT_EQ(p.battery_mv, want.battery_mv);
+  EXPECT_EQ(p.battery_ma, want.battery_ma);
+  EXPECT_EQ(p.solar_mv, want.solar_mv);
+  EXPECT_EQ(p.solar_ma, want.solar_ma);
+  EXPECT_EQ(p.bus_mv, want.bus_mv);
+  EXPECT_EQ(p.battery_temp_cc, want.battery_temp_cc);
+  EXPECT_EQ(p.mode, want.mode);
+  EXPECT_EQ(p.flags, want.flags);
+}
+
+TEST(LogRecordGolden, EventBothWays) {
+  uint8_t payload[fl::kEventFixedSize + fl::kMaxEventText];
+  const size_t n = fl::encode_event(golden_event(), payload, sizeof payload);
+  ASSERT_EQ(n, 15u);
+  const Bytes rec = encode(static_cast<uint8_t>(fl::RecordType::event), 0x01020304, 86400000, Bytes(payload, payload + n));
+  EXPECT_EQ(rec, unhex(kEventRecord));
+  fl::RecordHeader h;
+  const uint8_t* p = nullptr;
+  const Bytes golden = unhex(kEventRecord);
+  ASSERT_TRUE(fl::decode_record(golden.data(), golden.size(), h, &p));
+  EXPECT_EQ(h.seq, 0x01020304u);
+  EXPECT_EQ(h.timestamp_ms, 86400000u);
+  fl::EventRecord e;
+  ASSERT_TRUE(fl::decode_event(p, h.length, e));
+  EXPECT_EQ(e.code, 0x0102);
+  EXPECT_EQ(e.severity, fl::EventSeverity::warning);
+  EXPECT_EQ(e.source, 7);
+  EXPECT_EQ(e.arg0, 0xDEADBEEFu);
+  EXPECT_EQ(e.arg1, 42u);
+  EXPECT_EQ(std::string(e.text, e.text_len), "wdt");
+}
+
+TEST(LogRecordGolden, DosimeterBothWays) {
+  uint8_t payload[fl::kDosimeterSampleSize];
+  fl::encode_dosimeter_sample(golden_dose(), payload);
+  const Bytes rec = encode(static_cast<uint8_t>(fl::RecordType::dosimeter), 7, 0, Bytes(payload, payload + sizeof payload));
+  EXPECT_EQ(rec, unhex(kDosimeterRecord));
+  const Bytes golden = unhex(kDosimeterRecord);
+  fl::RecordHeader h;
+  const uint8_t* p = nullptr;
+  ASSERT_TRUE(fl::decode_record(golden.data(), golden.size(), h, &p));
+  fl::DosimeterSample d;
+  ASSERT_TRUE(fl::decode_dosimeter_sample(p, h.length, d));
+  EXPECT_EQ(d.raw_mv, 1234);
+  EXPECT_EQ(d.dose_ugy, 150000u);
+  EXPECT_EQ(d.sensor_temp_cc, -550);
+  EXPECT_EQ(d.rate_ugy_per_h, 12);
+}
+
+TEST(LogRecordGolden, EmptyOpaqueRecordAtTheLimitsOfSeqAndTime) {
+  const Bytes rec = encode(static_cast<uint8_t>(fl::RecordType::gps_fix), 0xFFFFFFFFu, fl::kMaxTimestampMs, {});
+  EXPECT_EQ(rec, unhex(kEmptyGpsRecord));
+  fl::RecordHeader h;
+  ASSERT_TRUE(fl::decode_record(rec.data(), rec.size(), h, nullptr));
+  EXPECT_EQ(h.seq, 0xFFFFFFFFu);
+  EXPECT_EQ(h.timestamp_ms, fl::kMaxTimestampMs);
+  EXPECT_EQ(h.length, 0);
+}
+
+TEST(LogRecordGolden, SectorHeaderBothWays) {
+  uint8_t out[fl::kSectorHeaderSize];
+  fl::encode_sector_header(5, 12, out);
+  EXPECT_EQ(hex(out, sizeof out, " "), kSectorHeader);
+  const Bytes golden = unhex(kSectorHeader);
+  uint32_t epoch = 0;
+  ASSERT_TRUE(fl::decode_sector_header(golden.data(), 12, epoch));
+  EXPECT_EQ(epoch, 5u);
+  EXPECT_FALSE(fl::decode_sector_header(golden.data(), 13, epoch));  // another erase size
+  for (size_t bit = 0; bit < 16 * 8; ++bit) {
+    Bytes b = golden;
+    b[bit / 8] ^= static_cast<uint8_t>(1u << (bit % 8));
+    EXPECT_FALSE(fl::decode_sector_header(b.data(), 12, epoch)) << bit;
+  }
+  const Bytes erased(16, 0xFF), zero(16, 0x00);
+  EXPECT_FALSE(fl::decode_sector_header(erased.data(), 12, epoch));
+  EXPECT_FALSE(fl::decode_sector_header(zero.data(), 12, epoch));
+}
+
+TEST(LogRecordCodec, TheHeaderLayoutFieldByField) {
+  const Bytes payload = {1, 2, 3};
+  const Bytes r = encode(9, 0xA1B2C3D4, 0x0000123456789ABCull, payload);
+  ASSERT_EQ(r.size(), 19u);
+  EXPECT_EQ(r[0], 0xA9);
+  EXPECT_EQ(r[1], 3);
+  EXPECT_EQ(hex(&r[2], 4), "d4c3b2a1");
+  EXPECT_EQ(hex(&r[6], 6), "bc9a78563412");
+  Bytes crc_input(r.begin(), r.begin() + 12);
+  crc_input.insert(crc_input.end(), payload.begin(), payload.end());
+  const uint32_t crc = hal::crc32(crc_input.data(), crc_input.size());
+  EXPECT_EQ(r[12] | r[13] << 8 | r[14] << 16 | uint32_t(r[15]) << 24, crc);
+  EXPECT_EQ(Bytes(r.begin() + 16, r.end()), payload);
+}
+
+TEST(LogRecordCodec, EncodeRefusesWhatTheFormatCannotHold) {
+  uint8_t out[fl::kMaxRecordSize + 1];
+  const Bytes big(fl::kMaxPayload + 1, 0);
+  EXPECT_EQ(fl::encode_record(0, 1, 0, nullptr, 0, out, sizeof out), 0u);   // type 0
+  EXPECT_EQ(fl::encode_record(16, 1, 0, nullptr, 0, out, sizeof out), 0u);  // type 16
+  EXPECT_EQ(fl::encode_record(1, 1, 0, big.data(), big.size(), out, sizeof out), 0u);
+  EXPECT_EQ(fl::encode_record(1, 1, fl::kMaxTimestampMs + 1, nullptr, 0, out, sizeof out), 0u);
+  EXPECT_EQ(fl::encode_record(1, 1, 0, big.data(), 10, out, 25), 0u);  // cap
+  EXPECT_EQ(fl::encode_record(1, 1, 0, nullptr, 3, out, sizeof out), 0u);
+  EXPECT_EQ(fl::encode_record(15, 1, 0, big.data(), fl::kMaxPayload, out, sizeof out), fl::kMaxRecordSize);
+}
+
+TEST(LogRecordCodec, DecodeRejectsEveryBitFlipErasedAndZeroedFlash) {
+  const Bytes good = unhex(kEventRecord);
+  fl::RecordHeader h;
+  ASSERT_TRUE(fl::decode_record(good.data(), good.size(), h, nullptr));
+  for (size_t bit = 0; bit < good.size() * 8; ++bit) {
+    Bytes b = good;
+    b[bit / 8] ^= static_cast<uint8_t>(1u << (bit % 8));
+    EXPECT_FALSE(fl::decode_record(b.data(), b.size(), h, nullptr)) << bit;
+  }
+  EXPECT_FALSE(fl::decode_record(good.data(), good.size() - 1, h, nullptr));  // truncated
+  const Bytes erased(64, 0xFF), zero(64, 0x00);
+  EXPECT_FALSE(fl::decode_record(erased.data(), erased.size(), h, nullptr));
+  EXPECT_FALSE(fl::decode_record(zero.data(), zero.size(), h, nullptr));
+  EXPECT_FALSE(fl::parse_record_header(erased.data(), h));
+  Bytes long_len = good;
+  long_len[1] = fl::kMaxPayload + 1;
+  EXPECT_FALSE(fl::parse_record_header(long_len.data(), h));
+}
+
+TEST(LogRecordCodec, PayloadDecodersRefuseShortPayloadsAndAcceptLongerOnes) {
+  uint8_t buf[32] = {};
+  fl::encode_power_sample(golden_power(), buf);
+  fl::PowerSample p;
+  EXPECT_FALSE(fl::decode_power_sample(buf, fl::kPowerSampleSize - 1, p));
+  EXPECT_TRUE(fl::decode_power_sample(buf, fl::kPowerSampleSize + 4, p));  // a later version's extra fields
+  EXPECT_EQ(p.battery_mv, 7605);
+  fl::DosimeterSample d;
+  EXPECT_FALSE(fl::decode_dosimeter_sample(buf, fl::kDosimeterSampleSize - 1, d));
+  fl::EventRecord e = golden_event();
+  EXPECT_FALSE(fl::decode_event(buf, fl::kEventFixedSize - 1, e));
+  // Event text is the rest of the payload, up to kMaxEventText.
+  uint8_t ev[fl::kEventFixedSize + fl::kMaxEventText + 1] = {};
+  e.text_len = fl::kMaxEventText;
+  std::memset(e.text, 'x', fl::kMaxEventText);
+  EXPECT_EQ(fl::encode_event(e, ev, sizeof ev), fl::kEventFixedSize + fl::kMaxEventText);
+  EXPECT_TRUE(fl::decode_event(ev, fl::kEventFixedSize + fl::kMaxEventText, e));
+  EXPECT_FALSE(fl::decode_event(ev, fl::kEventFixedSize + fl::kMaxEventText + 1, e));
+  e.text_len = fl::kMaxEventText + 1;
+  EXPECT_EQ(fl::encode_event(e, ev, sizeof ev), 0u);
+  e.text_len = 0;
+  e.severity = static_cast<fl::EventSeverity>(5);
+  EXPECT_EQ(fl::encode_event(e, ev, sizeof ev), 0u);
+  ev[2] = 5;
+  EXPECT_FALSE(fl::decode_event(ev, fl::kEventFixedSize, e));
+}
+
+TEST(LogRecordCodec, TypeBits) {
+  EXPECT_EQ(fl::type_bit(fl::RecordType::gps_fix), 0x0002);
+  EXPECT_EQ(fl::type_bit(fl::RecordType::event), 0x0040);
+  EXPECT_EQ(fl::kAllTypes & fl::type_bit(uint8_t{15}), 0x8000);
+  EXPECT_EQ(fl::kAllTypes & 1, 0);
+}
+
+}  // namespace
