@@ -25,6 +25,10 @@ inline constexpr uint8_t kSolarAdc = 1;
 inline constexpr uint8_t kDosimeterI2cBus = 0;
 inline constexpr uint8_t kDosimeterI2cAddress = 0x40;
 
+// The flight log's SPI NOR flash on its own bus (docs/formats/log-records.md).
+inline constexpr uint8_t kLogFlashSpiBus = 1;
+inline constexpr uint8_t kLogFlashCs = 0;
+
 // UHF radio (SX1276) on SPI bus 0, chip select 0.
 inline constexpr uint8_t kRadioSpiBus = 0;
 inline constexpr uint8_t kUhfCs = 0;

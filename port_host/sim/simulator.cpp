@@ -59,12 +59,42 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
     n->sum.kind = n->spec.kind;
     for (const std::string& dev : n->spec.devices)
       if (dev == "sx1276") attach_uhf_radio(*n);
+      else if (dev == "dosimeter") attach_dosimeter(*n);
+      else if (dev == "spi_nor") attach_log_flash(*n);
     nodes_.push_back(std::move(n));
   }
 }
 
 Simulator::~Simulator() {
   for (auto& n : nodes_) stop(*n);
+}
+
+void Simulator::attach_dosimeter(Node& n) {
+  namespace hb = hal::wire::board;
+  auto model = std::make_unique<DosimeterModel>(n.seed);
+  const size_t index = n.index;
+  // The dose rate where the satellite is (the South Atlantic Anomaly, the
+  // polar horns: docs/dosimeter.md); on the bench, sea level.
+  model->set_environment(
+      [this, index](uint64_t t_us) {
+        if (!rf_ || !rf_->has_orbit(index)) return dose_rate_gy_per_s(0, 0, 0);
+        const double jd = rf_->epoch_jd() + static_cast<double>(t_us) / 86400e6;
+        const orbit::Geodetic g =
+            orbit::ecef_to_geodetic(orbit::eci_to_ecef(rf_->position_of(index, t_us), orbit::gmst_rad(jd)));
+        return dose_rate_gy_per_s(g.lat_rad * orbit::kRadToDeg, g.lon_rad * orbit::kRadToDeg, g.alt_m / 1e3);
+      },
+      {});
+  n.devices.attach_i2c(hb::kDosimeterI2cBus, hb::kDosimeterI2cAddress, std::move(model));
+}
+
+void Simulator::attach_log_flash(Node& n) {
+  namespace hb = hal::wire::board;
+  SpiNorModelConfig cfg;
+  cfg.size = 1u << 20;  // the PyCubed's 1 MiB W25Q80-class part (16 MiB per node adds up in a swarm)
+  cfg.seed = n.seed;
+  auto model = std::make_unique<SpiNorModel>(cfg);
+  n.log_flash = model.get();
+  n.devices.attach_spi(hb::kLogFlashSpiBus, hb::kLogFlashCs, std::move(model));
 }
 
 void Simulator::attach_uhf_radio(Node& n) {
@@ -229,6 +259,7 @@ void Simulator::apply_faults() {
       } else {
         log(n, "power", "off off_s=" + std::to_string(static_cast<uint64_t>(f.off_s)));
         if (n.uhf) n.uhf->set_reset_line(n.local_us, false);  // the radio loses power too
+        if (n.log_flash) n.log_flash->cut_power_at(n.local_us, SpiNorCutMode::scatter);  // mid-operation: torn
         if (n.power) {
           advance_power(n, n.local_us);
           n.power->loads().power_off();
@@ -310,6 +341,7 @@ const SimSummary& Simulator::run() {
         n.console.flush();
         stop(n);
         if (n.uhf) n.uhf->set_reset_line(n.local_us, false);
+        if (n.log_flash) n.log_flash->cut_power_at(n.local_us, SpiNorCutMode::scatter);
         n.power->loads().power_off();
         n.state = Node::State::off;
         n.power_on_at = now_us_ + 60000000;  // looked at again every minute
@@ -327,6 +359,7 @@ const SimSummary& Simulator::run() {
         n.local_us = std::max(n.local_us, n.power_on_at);
         n.power_on_at = kNever;
         log(n, "power", "on");
+        if (n.log_flash) n.log_flash->power_on(n.local_us);
         ++n.sum.restarts;
         n.sum.exit_code = -1;
         launch(n, hal::ResetCause::power_on);

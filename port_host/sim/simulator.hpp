@@ -114,6 +114,8 @@ class Simulator {
   uint64_t next_time() const;
   uint64_t horizon(const Node& n) const;
   void attach_uhf_radio(Node& n);
+  void attach_dosimeter(Node& n);
+  void attach_log_flash(Node& n);
   uint64_t radio_base_us(const Node& k) const;
   void advance_power(Node& n, uint64_t t_us);
   void set_radio_load(Node& n, uint64_t t_us);
