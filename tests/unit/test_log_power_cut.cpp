@@ -28,6 +28,7 @@
 #include "firmware/log/log_store.hpp"
 #include "port_host/sim/devices/spi_nor_model.hpp"
 #include "support/fake_hal.hpp"
+#include "support/spi_nor_bench.hpp"
 
 namespace {
 
@@ -48,35 +49,7 @@ using Bytes = std::vector<uint8_t>;
 constexpr uint32_t kFlashSize = 64 * 1024;  // 16 sectors
 constexpr uint32_t kSector = 4096;
 
-class ModelSpi final : public hal::SpiDevice {
- public:
-  ModelSpi(SpiNorModel& m, FakeClock& c) : model_(m), clock_(c) {}
-  Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override {
-    if (model_.power_lost(clock_.now_us()) || len > sizeof out_) return Status::io_error;
-    for (size_t i = 0; i < len; ++i) out_[i] = tx ? tx[i] : 0;
-    model_.transfer(clock_.now_us(), out_, in_, len);
-    if (rx)
-      for (size_t i = 0; i < len; ++i) rx[i] = in_[i];
-    return Status::ok;
-  }
-  Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
-              uint32_t interval_us, uint32_t timeout_us) override {
-    const uint64_t until = clock_.now_us() + timeout_us;
-    for (;;) {
-      const Status s = transfer(tx, rx, len);
-      if (s != Status::ok) return s;
-      if ((rx[index] & mask) == value) return Status::ok;
-      if (clock_.now_us() >= until) return Status::timeout;
-      clock_.advance(std::min<uint64_t>(std::max<uint32_t>(interval_us, 1), until - clock_.now_us()));
-    }
-  }
-
- private:
-  SpiNorModel& model_;
-  FakeClock& clock_;
-  uint8_t out_[600] = {};
-  uint8_t in_[600] = {};
-};
+using ModelSpi = swarmsat::test::NorModelSpi;
 
 SpiNorModelConfig model_cfg(uint64_t seed = 1) {
   SpiNorModelConfig c;

@@ -14,6 +14,7 @@
 #include "firmware/log/log_store.hpp"
 #include "port_host/sim/devices/spi_nor_model.hpp"
 #include "support/fake_hal.hpp"
+#include "support/spi_nor_bench.hpp"
 
 namespace {
 
@@ -33,41 +34,7 @@ using swarmsat::test::FakeClock;
 using swarmsat::test::FakeStorage;
 using Bytes = std::vector<uint8_t>;
 
-// hal::SpiDevice onto the model at the fake clock's time; poll() advances the
-// clock by its interval (the simulator's spi_poll). Power lost: io_error.
-class ModelSpi final : public hal::SpiDevice {
- public:
-  ModelSpi(SpiNorModel& m, FakeClock& c) : model_(m), clock_(c) {}
-  Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override {
-    ++transactions;
-    if (fail_after >= 0 && transactions > static_cast<uint64_t>(fail_after)) return Status::io_error;
-    if (model_.power_lost(clock_.now_us()) || len > sizeof out_) return Status::io_error;
-    for (size_t i = 0; i < len; ++i) out_[i] = tx ? tx[i] : 0;
-    model_.transfer(clock_.now_us(), out_, in_, len);
-    if (rx)
-      for (size_t i = 0; i < len; ++i) rx[i] = in_[i];
-    return Status::ok;
-  }
-  Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
-              uint32_t interval_us, uint32_t timeout_us) override {
-    const uint64_t until = clock_.now_us() + timeout_us;
-    for (;;) {
-      const Status s = transfer(tx, rx, len);
-      if (s != Status::ok) return s;
-      if ((rx[index] & mask) == value) return Status::ok;
-      if (clock_.now_us() >= until) return Status::timeout;
-      clock_.advance(std::min<uint64_t>(std::max<uint32_t>(interval_us, 1), until - clock_.now_us()));
-    }
-  }
-  uint64_t transactions = 0;
-  int64_t fail_after = -1;  // >= 0: every transfer after that many fails
-
- private:
-  SpiNorModel& model_;
-  FakeClock& clock_;
-  uint8_t out_[600] = {};
-  uint8_t in_[600] = {};
-};
+using ModelSpi = swarmsat::test::NorModelSpi;
 
 // The flash and its bus outlive the node: a reboot builds a new driver and
 // store (fresh RAM) over the same model.

@@ -14,6 +14,7 @@
 #include "firmware/drivers/spi_nor/spi_nor.hpp"
 #include "port_host/sim/devices/spi_nor_model.hpp"
 #include "support/fake_hal.hpp"
+#include "support/spi_nor_bench.hpp"
 
 namespace {
 
@@ -25,61 +26,7 @@ using swarmsat::sim::SpiNorModelConfig;
 using swarmsat::test::FakeClock;
 using Bytes = std::vector<uint8_t>;
 
-class ModelSpi final : public hal::SpiDevice {
- public:
-  struct Poll {
-    uint32_t interval_us;
-    uint32_t timeout_us;
-    Status result;
-  };
-  ModelSpi(SpiNorModel& m, FakeClock& c) : model_(m), clock_(c) {}
-
-  Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override {
-    ++transactions;
-    if (fail) return Status::io_error;
-    if (model_.power_lost(clock_.now_us())) return Status::io_error;
-    std::vector<uint8_t> out(tx ? Bytes(tx, tx + len) : Bytes(len, 0)), in(len, 0);
-    if (drop_write_enable && len == 1 && out[0] == 0x06) return Status::ok;  // a protected part
-    model_.transfer(clock_.now_us(), out.data(), in.data(), len);
-    if (rx) std::copy(in.begin(), in.end(), rx);
-    return Status::ok;
-  }
-  Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
-              uint32_t interval_us, uint32_t timeout_us) override {
-    const uint64_t until = clock_.now_us() + timeout_us;
-    Status result = Status::timeout;
-    for (;;) {  // bounded: the clock advances by >= 1 us per round up to `until`
-      const Status s = transfer(tx, rx, len);
-      if (s != Status::ok) {
-        result = s;
-        break;
-      }
-      if ((rx[index] & mask) == value) {
-        result = Status::ok;
-        break;
-      }
-      if (clock_.now_us() >= until) break;
-      clock_.advance(std::min<uint64_t>(std::max<uint32_t>(interval_us, 1), until - clock_.now_us()));
-    }
-    polls.push_back(Poll{interval_us, timeout_us, result});
-    return result;
-  }
-
-  uint32_t max_poll_timeout() const {
-    uint32_t m = 0;
-    for (const Poll& p : polls) m = std::max(m, p.timeout_us);
-    return m;
-  }
-
-  uint32_t transactions = 0;
-  bool fail = false;
-  bool drop_write_enable = false;
-  std::vector<Poll> polls;
-
- private:
-  SpiNorModel& model_;
-  FakeClock& clock_;
-};
+using ModelSpi = swarmsat::test::NorModelSpi;
 
 // MISO with nothing on it: every byte reads `level`.
 class NoChip final : public hal::SpiDevice {
