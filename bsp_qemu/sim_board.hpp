@@ -51,6 +51,7 @@ class SimBoard {
   hal::wire::WireGpioPin uhf_reset_;
   hal::wire::WireGpioPin uhf_dio0_;
   app::UhfRadioPins uhf_;
+  hal::wire::WireSpiDevice log_spi_;
   app::Board board_;
   char name_[32] = {};  // AppConfig::name points here
   app::AppConfig config_;

@@ -26,6 +26,11 @@ App::App(const Board& board, const AppConfig& cfg)
     dosimeter_adc_.emplace(board_.dosimeter->bus, board_.dosimeter->address);
     dosimeter_.emplace(*dosimeter_adc_, sched_, console_, cfg_.name);
   }
+  if (board_.log_flash) {
+    log_.emplace(*board_.log_flash);
+    log_task_.emplace(*log_, tlm_, *this);
+    if (dosimeter_) dosimeter_->set_sink(&*log_);
+  }
   if (board_.uhf) {
     uhf_.emplace(board_.uhf->spi, board_.uhf->reset, board_.uhf->dio0, board_.clock);
     beacon_.emplace(*uhf_, sched_, *this, tlm_, record_.boot_count, cfg_, console_);
@@ -37,7 +42,8 @@ App::App(const Board& board, const AppConfig& cfg)
     if (dosimeter_) beacon_->set_dosimeter(&*dosimeter_);
   }
   core::Task* const tasks[kTaskCount] = {&health_,   &mode_task_, &heartbeat_, beacon_ ? &*beacon_ : nullptr,
-                                         &power_, dosimeter_ ? &*dosimeter_ : nullptr};
+                                         &power_, dosimeter_ ? &*dosimeter_ : nullptr,
+                                         log_task_ ? &*log_task_ : nullptr};
   for (uint8_t t = 0; t < kTaskCount; ++t) {
     ids_[t] = kNoTask;
     if (!tasks[t]) continue;  // this board lacks the hardware
@@ -57,6 +63,7 @@ uint32_t App::period_us(Mode m, TaskIndex t) const {
          : t == kTaskBeacon    ? uint64_t{cfg_.beacon_period_s} * 1000000
          : t == kTaskPower     ? uint64_t{cfg_.battery_sample_s} * 1000000
          : t == kTaskDosimeter ? uint64_t{cfg_.dosimeter_period_s} * 1000000
+         : t == kTaskLog       ? uint64_t{cfg_.log_period_s} * 1000000
                                : uint64_t{cfg_.health_period_ms} * 1000;
   // The scheduler's periods are 32-bit microseconds (71 min); longer ones
   // saturate rather than wrap into a fast rate.
@@ -92,6 +99,13 @@ void App::boot() {
   record_.clean_shutdown = false;  // until a clean shutdown says otherwise
 
   selftest_ = run_selftest(cfg_.inject_selftest_fault);
+  if (log_) {
+    const Status ls = log_->start(cause);
+    LineWriter<120> w;
+    w.str("LOG").kv("node", cfg_.name).kv("status", static_cast<uint32_t>(ls));
+    w.kv("records", log_->store().last_seq()).kv("mount_reads", log_->store().mount_report().storage_reads);
+    console_.line(w);
+  }
 
   Mode first = Mode::nominal;
   ModeReason why = ModeReason::boot;

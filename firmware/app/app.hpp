@@ -18,6 +18,8 @@
 #include "firmware/drivers/sx1276/sx1276.hpp"
 #include "firmware/tasks/beacon_task.hpp"
 #include "firmware/tasks/dosimeter_task.hpp"
+#include "firmware/tasks/log_task.hpp"
+#include "firmware/app/flight_log.hpp"
 #include "firmware/tasks/health_task.hpp"
 #include "firmware/tasks/heartbeat_task.hpp"
 #include "firmware/tasks/mode_task.hpp"
@@ -76,6 +78,8 @@ class App final : public CommandPlant {
   // The dosimeter task, when the board has the dosimeter's ADC; its sink
   // (the flight log) is set with set_dosimeter_sink().
   const tasks::DosimeterTask* dosimeter() const { return dosimeter_ ? &*dosimeter_ : nullptr; }
+  // The flight log, when the board has its flash.
+  const FlightLog* flight_log() const { return log_ ? &*log_ : nullptr; }
   void set_dosimeter_sink(tasks::DosimeterSink* sink) {
     if (dosimeter_) dosimeter_->set_sink(sink);
   }
@@ -120,6 +124,8 @@ class App final : public CommandPlant {
   tasks::PowerTask power_;
   std::optional<drivers::Ads122c04> dosimeter_adc_;  // only on boards with the dosimeter
   std::optional<tasks::DosimeterTask> dosimeter_;
+  std::optional<FlightLog> log_;  // only on boards with the log flash
+  std::optional<tasks::LogTask> log_task_;
   std::optional<drivers::Sx1276> uhf_;        // only on boards with the radio
   std::optional<tasks::BeaconTask> beacon_;
   NoCommandStorage no_command_store_;

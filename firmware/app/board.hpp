@@ -57,6 +57,9 @@ struct Board {
   // The TID dosimeter's ADC (an ADS122C04, docs/dosimeter.md). Absent: no
   // dosimeter task and no 'R' summary in the beacon.
   const I2cDevice* dosimeter = nullptr;
+  // The flight log's SPI NOR flash (docs/formats/log-records.md). Absent:
+  // nothing is logged.
+  hal::SpiDevice* log_flash = nullptr;
 };
 
 struct AppConfig {
@@ -74,6 +77,7 @@ struct AppConfig {
   uint32_t low_power_exit_mv = 7600;
   uint32_t low_power_exit_s = 300;
   uint32_t dosimeter_period_s = 30;    // V-R3x read its dosimeter every 30 s
+  uint32_t log_period_s = 60;          // a power sample into the flight log
   uint32_t watchdog_timeout_ms = 8000;
   bool inject_selftest_fault = false;  // test hook: proves a failing POST is noticed
   uint8_t satellite_id = 0x3A;         // beacon source id (V-R3x: 0x3A..0x3C)

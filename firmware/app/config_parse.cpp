@@ -101,6 +101,9 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
     } else if (same(key, klen, "low_power_exit_s")) {
       ok = parse_u32(val, vlen, n) && n <= kMaxHoldS;
       if (ok) cfg.low_power_exit_s = n;
+    } else if (same(key, klen, "log_period_s")) {
+      ok = parse_u32(val, vlen, n) && n >= 1 && n <= kMaxPeriodS;
+      if (ok) cfg.log_period_s = n;
     } else if (same(key, klen, "dosimeter_period_s")) {
       ok = parse_u32(val, vlen, n) && n > 0 && n <= kMaxPeriodS;
       if (ok) cfg.dosimeter_period_s = n;

@@ -14,6 +14,7 @@ enum TaskIndex : uint8_t {
   kTaskBeacon,
   kTaskPower,
   kTaskDosimeter,
+  kTaskLog,
   kTaskCount
 };
 
@@ -21,11 +22,12 @@ enum TaskIndex : uint8_t {
 // the mode keeper, so a battery decision and a timed one at the same instant
 // are taken in that order; the dosimeter after the beacon, which then sends
 // the reading finished before it.
-inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60};
+// The log last: it records what the others measured in the same instant.
+inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60, 40};
 
 // Periods in milliseconds; a value of 1 means "the configured period"
 // (health_period_ms, heartbeat_period_s, beacon_period_s, battery_sample_s,
-// dosimeter_period_s) so AppConfig can tune them. The beacon is silent in
+// dosimeter_period_s, log_period_s) so AppConfig can tune them. The beacon is silent in
 // deploy (the deployer's quiet time) and slows to 2 minutes in low power.
 // The power task runs in every mode (it is what leaves low power). The
 // dosimeter keeps its 30 s everywhere, low power included: one reading costs
@@ -33,12 +35,12 @@ inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60
 // dosimeter every 30 s; its data are the mission's.
 inline constexpr uint32_t kConfigured = 1;
 inline constexpr uint32_t kTaskPeriodMs[kModeCount][kTaskCount] = {
-    //               health       mode  heartbeat    beacon       power        dosimeter
-    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured},
-    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured},
-    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured},
-    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured},
-    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured},
+    //               health       mode  heartbeat    beacon       power        dosimeter    log
+    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured, kConfigured},
+    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured},
+    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured, kConfigured},
+    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured},
+    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured},
 };
 
 }  // namespace swarmsat::app

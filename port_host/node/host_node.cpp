@@ -53,6 +53,7 @@ int run_node_on_fd(int fd) {
   hal::wire::WireGpioPin uhf_reset(link, hb::kUhfResetPin, 0);
   hal::wire::WireGpioPin uhf_dio0(link, hb::kUhfDio0Pin, hb::kEventUhfDio0);
   const app::UhfRadioPins uhf{uhf_spi, uhf_reset, uhf_dio0};
+  hal::wire::WireSpiDevice log_spi(link, hb::kLogFlashSpiBus, hb::kLogFlashCs);
 
   app::AppConfig cfg;
   char name[32] = "host";
@@ -61,7 +62,7 @@ int run_node_on_fd(int fd) {
 
   const app::Board hw{clock,  power,   console, nvm,  hb::kNvmBootRecordBase, watchdog,
                       reset,  battery, 3873,    &uhf, &nvm,                   hb::kNvmCommandStoreBase,
-                      &solar, app::kPyCubedSolarMaPerPinVMilli, &dosimeter};
+                      &solar, app::kPyCubedSolarMaPerPinVMilli, &dosimeter, &log_spi};
   auto app = std::make_unique<app::App>(hw, cfg);
   const app::RunOutcome outcome = app->run();
   const int code = link.broken() && !outcome.clean_shutdown ? 6 : outcome.exit_code();
