@@ -52,6 +52,7 @@ class SimBoard {
   hal::wire::WireGpioPin uhf_dio0_;
   app::UhfRadioPins uhf_;
   hal::wire::WireSpiDevice log_spi_;
+  hal::wire::WireGpioPin gps_enable_;
   app::Board board_;
   char name_[32] = {};  // AppConfig::name points here
   app::AppConfig config_;

@@ -99,6 +99,10 @@ void App::boot() {
   record_.clean_shutdown = false;  // until a clean shutdown says otherwise
 
   selftest_ = run_selftest(cfg_.inject_selftest_fault);
+  if (board_.gps_enable) {  // off until a mode says otherwise
+    (void)board_.gps_enable->configure(hal::PinMode::output, hal::Edge::none);
+    board_.gps_enable->write(false);
+  }
   if (log_) {
     const Status ls = log_->start(cause);
     LineWriter<120> w;
@@ -187,6 +191,9 @@ void App::enter_mode(Mode to, ModeReason why) {
   reason_ = why;
   mode_entered_us_ = board_.clock.now_us();
   apply_task_rates(to);
+  // The GPS receiver is the largest load after the radios (~25 mA): on while
+  // the mission flies (nominal, downlink), off in deploy, low power and safe.
+  if (board_.gps_enable) board_.gps_enable->write(to == Mode::nominal || to == Mode::downlink);
   persist();
   (this->*kModeHooks[static_cast<uint8_t>(to)].entry)();
   LineWriter<160> w;

@@ -60,6 +60,8 @@ struct Board {
   // The flight log's SPI NOR flash (docs/formats/log-records.md). Absent:
   // nothing is logged.
   hal::SpiDevice* log_flash = nullptr;
+  // EN_GPS: the GPS receiver's power switch (high = on). Absent: no GPS.
+  hal::GpioPin* gps_enable = nullptr;
 };
 
 struct AppConfig {

@@ -34,6 +34,8 @@ inline constexpr uint8_t kRadioSpiBus = 0;
 inline constexpr uint8_t kUhfCs = 0;
 inline constexpr uint16_t kUhfResetPin = 0x0100;
 inline constexpr uint16_t kUhfDio0Pin = 0x0101;
+// EN_GPS (PyCubed PB01): high powers the GPS receiver.
+inline constexpr uint16_t kGpsEnablePin = 0x0102;
 
 // Event bits the host board assigns (hal::EventMask).
 inline constexpr uint32_t kEventConsoleRx = 1u << 0;

@@ -54,6 +54,7 @@ int run_node_on_fd(int fd) {
   hal::wire::WireGpioPin uhf_dio0(link, hb::kUhfDio0Pin, hb::kEventUhfDio0);
   const app::UhfRadioPins uhf{uhf_spi, uhf_reset, uhf_dio0};
   hal::wire::WireSpiDevice log_spi(link, hb::kLogFlashSpiBus, hb::kLogFlashCs);
+  hal::wire::WireGpioPin gps_enable(link, hb::kGpsEnablePin, 0);
 
   app::AppConfig cfg;
   char name[32] = "host";
@@ -62,7 +63,7 @@ int run_node_on_fd(int fd) {
 
   const app::Board hw{clock,  power,   console, nvm,  hb::kNvmBootRecordBase, watchdog,
                       reset,  battery, 3873,    &uhf, &nvm,                   hb::kNvmCommandStoreBase,
-                      &solar, app::kPyCubedSolarMaPerPinVMilli, &dosimeter, &log_spi};
+                      &solar, app::kPyCubedSolarMaPerPinVMilli, &dosimeter, &log_spi, &gps_enable};
   auto app = std::make_unique<app::App>(hw, cfg);
   const app::RunOutcome outcome = app->run();
   const int code = link.broken() && !outcome.clean_shutdown ? 6 : outcome.exit_code();

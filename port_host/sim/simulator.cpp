@@ -55,6 +55,13 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
       n->sum.has_power = true;
       n->sum.battery_v_min = 1e9;
     }
+    if (n->power) {  // EN_GPS powers the receiver (tracking current; acquisition is not modelled apart)
+      Node* raw = n.get();
+      n->gpio.on_write(hal::wire::board::kGpsEnablePin, [this, raw](bool level) {
+        advance_power(*raw, raw->local_us);
+        raw->power->loads().set_gps(level ? power::GpsState::tracking : power::GpsState::off);
+      });
+    }
     n->sum.name = n->spec.name;
     n->sum.kind = n->spec.kind;
     for (const std::string& dev : n->spec.devices)
