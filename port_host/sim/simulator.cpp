@@ -60,6 +60,7 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
       n->gpio.on_write(hal::wire::board::kGpsEnablePin, [this, raw](bool level) {
         advance_power(*raw, raw->local_us);
         raw->power->loads().set_gps(level ? power::GpsState::tracking : power::GpsState::off);
+        log(*raw, "power", std::string("gps ") + (level ? "on" : "off"));
       });
     }
     n->sum.name = n->spec.name;

@@ -100,3 +100,11 @@ swarmsat_sim_test(sim_teammates SCENARIO ${MATES}
   CHECKS "*:radio_rx:GE:27" "*:radio_rx_crc_errors:EQ:0" "*:radio_tx:GE:28" "*:exit_code:EQ:0")
 swarmsat_sim_test(sim_teammates_strict_lockstep SCENARIO ${MATES} ARGS --quantum-s 0
   COMPARE_WITH sim_teammates DEPENDS sim_teammates)
+
+# Issue 5, end to end: the power model's battery read through the ADC, the
+# power task's low-power entry, a power cut with the log flash mid-operation.
+swarmsat_sim_test(sim_power_low SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/power_low.json
+  CHECKS "littlefoot:low_power_entries:GE:1" "littlefoot:brown_outs:EQ:0" "littlefoot:boots:EQ:2"
+         "littlefoot:exit_code:EQ:0" "littlefoot:clean_shutdown:EQ:ON")
+swarmsat_sim_test(sim_power_low_thread SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/power_low.json ARGS --launch thread
+  COMPARE_WITH sim_power_low DEPENDS sim_power_low)
