@@ -92,6 +92,10 @@ PyCubedBoard::PyCubedBoard()
                 pycubed::kWatchdogWdi.pin),
       adc0_(reg<regs::Adc>(pycubed::kBatteryAdc.base), clocks_.peripheral_hz, AdcConfig{}),
       battery_(adc0_, pycubed::kBatteryAin),
+      solar_(adc0_, pycubed::kChargeCurrentAin),
+      i2c_(reg<regs::Sercom>(pycubed::kI2cSercom.base), reg<regs::Port>(regs::kPort.base), pycubed::kI2cPins,
+           clocks_.peripheral_hz, delay_on(timebase_)),
+      dosimeter_{i2c_, pycubed::kDosimeterI2cAddress},
       radio_spi_(reg<regs::Sercom>(pycubed::kSpiSercom.base), reg<regs::Port>(regs::kPort.base),
                  pycubed::kSpiPins, clocks_.peripheral_hz),
       uhf_(radio_spi_, reg<regs::Port>(regs::kPort.base), eic_, pycubed::kRadio1Wiring, kEventUhfDio0, delay_on(timebase_)),
@@ -131,8 +135,13 @@ void PyCubedBoard::start_drivers() {
   }
   if (status_.adc == hal::Status::ok)
     status_.adc = battery_.init(reg<regs::Port>(regs::kPort.base), pycubed::kBattery);
+  // Solar / charger current: L1PROG on the same converter (AIN7).
+  status_.solar = status_.adc == hal::Status::ok
+                      ? solar_.init(reg<regs::Port>(regs::kPort.base), pycubed::kChargeCurrent)
+                      : status_.adc;
 
   start_radio_bus();
+  start_i2c_bus();
 
   // Command sequence store: refused (no commands, App counts storage_error)
   // unless its region is exactly the two blocks SequenceStore uses.
@@ -169,6 +178,19 @@ void PyCubedBoard::start_radio_bus() {
   }
 }
 
+// The I2C bus (SERCOM4, PB12 SDA, PB13 SCL) from the 48 MHz generator, at
+// 100 kHz. Only the core clock: the driver uses no SCL low time-out, so the
+// shared GCLK_SERCOM_SLOW stays off. The devices on it are the App's.
+void PyCubedBoard::start_i2c_bus() {
+  regs::Mclk& mclk = reg<regs::Mclk>(regs::kMclkBase);
+  regs::Gclk& gclk = reg<regs::Gclk>(regs::kGclkBase);
+
+  static_assert(pycubed::kI2cSercom.apb == regs::ApbBus::d, "SERCOM4 is on APB D");
+  mclk.APBDMASK = mclk.APBDMASK | (1u << pycubed::kI2cSercom.apb_bit);
+  status_.i2c = connect_channel(gclk, pycubed::kI2cSercom.gclk_core, kGen48MHz, PollHook{});
+  if (status_.i2c == hal::Status::ok) status_.i2c = i2c_.init(pycubed::kI2cSpeed, pycubed::kI2cRiseNs);
+}
+
 app::Board PyCubedBoard::board() {
   return app::Board{
       .clock = timebase_,
@@ -185,6 +207,11 @@ app::Board PyCubedBoard::board() {
       .uhf = status_.uhf == hal::Status::ok ? &uhf_pins_ : nullptr,
       .command_store = status_.command_store == hal::Status::ok ? &command_nvm_ : nullptr,
       .command_store_base = 0,
+      .solar_adc = status_.solar == hal::Status::ok ? &solar_ : nullptr,
+      .solar_ma_per_pin_v_milli = app::kPyCubedSolarMaPerPinVMilli,
+      // The dosimeter as soon as its bus runs: a missing or silent chip then
+      // shows in the dosimeter task's errors, not as an absent task.
+      .dosimeter = status_.i2c == hal::Status::ok ? &dosimeter_ : nullptr,
   };
 }
 

@@ -10,6 +10,9 @@
 //   console      DiscardUart: PyCubed has no debug UART (see README)
 //   uhf          UhfRadio: radio 1 (SX1276) on SERCOM2 at 8 MHz, CS PB30,
 //                NRESET PB00, DIO0 PB05 = EXTINT5 (wake-up bit kEventUhfDio0)
+//   solar_adc    SamdAdcChannel: ADC0 AIN7 (PA07, L1PROG charger current)
+//   dosimeter    SercomI2c: SERCOM4 (PB12 SDA, PB13 SCL) at 100 kHz, the
+//                ADS122C04 at 0x40 (an assumption, docs/dosimeter.md)
 //   command_store NvmStorage: the two 8 KiB blocks below the boot record's
 //                (command sequence store, 0x78000, linker/samd51j19a.ld)
 //
@@ -25,6 +28,7 @@
 #include "bsp_samd51/drivers/nvm_storage.hpp"
 #include "bsp_samd51/drivers/reset_cause.hpp"
 #include "bsp_samd51/drivers/rtc_sleep.hpp"
+#include "bsp_samd51/drivers/sercom_i2c.hpp"
 #include "bsp_samd51/drivers/sercom_spi.hpp"
 #include "bsp_samd51/drivers/timebase.hpp"
 #include "bsp_samd51/drivers/uhf_radio.hpp"
@@ -49,6 +53,8 @@ struct BoardStatus {
   hal::Status sleep = hal::Status::not_supported;
   hal::Status eic = hal::Status::not_supported;
   hal::Status adc = hal::Status::not_supported;
+  hal::Status solar = hal::Status::not_supported;      // AIN7 pin (needs adc)
+  hal::Status i2c = hal::Status::not_supported;        // SERCOM4 I2C master
   hal::Status radio_bus = hal::Status::not_supported;  // SERCOM2 SPI, chip selects parked
   hal::Status uhf = hal::Status::not_supported;        // power, CS (the chip is the App's)
   hal::Status command_store = hal::Status::not_supported;  // its region is two erase blocks
@@ -75,6 +81,7 @@ class PyCubedBoard {
  private:
   void start_drivers();
   void start_radio_bus();
+  void start_i2c_bus();
 
   ResetCauseReader reset_;  // first: RCAUSE and the fault record before anything runs
   ClockResult clocks_;      // second: the clocks every later member depends on
@@ -88,6 +95,9 @@ class PyCubedBoard {
   WdtWatchdog watchdog_;
   SamdAdc adc0_;
   SamdAdcChannel battery_;
+  SamdAdcChannel solar_;
+  SercomI2c i2c_;
+  app::I2cDevice dosimeter_;
   SercomSpiBus radio_spi_;
   UhfRadio uhf_;
   app::UhfRadioPins uhf_pins_;

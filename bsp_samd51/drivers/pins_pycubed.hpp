@@ -72,6 +72,13 @@ inline constexpr UhfRadioWiring kRadio1Wiring{kRadio1Cs,   kRadio1Reset, kRadio1
 inline constexpr regs::SercomInstance kI2cSercom = regs::kSercom4;
 inline constexpr I2cPins kI2cPins{pb(12), pb(13), PortFunction::c};
 inline constexpr uint32_t kI2cRiseNs = 100;
+// The flight board runs the bus at 100 kHz (standard mode: the slowest common
+// rate of every device on it, and the most tolerant of unknown pull-ups).
+inline constexpr I2cSpeed kI2cSpeed = I2cSpeed::standard_100k;
+// The TID dosimeter's ADC on this bus: an ADS122C04 with A0 = A1 = DGND at
+// 0x40. The chip and its strapping are an ASSUMPTION (docs/dosimeter.md);
+// the value repeats hal/wire/board_map.hpp's kDosimeterI2cAddress.
+inline constexpr uint8_t kDosimeterI2cAddress = 0x40;
 // v05 only: a second I2C (SDA2 PA17, SCL2 PA16) or UART2 (TX2 PA17, RX2 PA16)
 // on SERCOM3, mux D. UNVERIFIED which of the two the board intends.
 inline constexpr regs::SercomInstance kI2c2Sercom = regs::kSercom3;
@@ -99,6 +106,9 @@ inline constexpr uint32_t kBatteryDividerMilli =
 static_assert(kBatteryDividerMilli == 3873);
 inline constexpr PinId kChargeCurrent = pa(7);  // L1PROG: I[mA] = V * 988 / 6040 * 1000
 inline constexpr uint8_t kChargeCurrentAin = 7;
+// The flight board's solar / charger channel (Board::solar_adc): L1PROG on
+// the same converter as the battery.
+inline constexpr regs::AdcInstance kSolarAdc = kBatteryAdc;
 inline constexpr PinId kSpareAnalog = pa(5);  // AIN5, free (dosimeter candidate, UNVERIFIED)
 inline constexpr uint8_t kSpareAnalogAin = 5;
 inline constexpr PinId kChargerStatus = pb(8);  // CHRG, input

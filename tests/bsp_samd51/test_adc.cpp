@@ -6,6 +6,7 @@
 
 #include "bsp_samd51/drivers/adc_channel.hpp"
 #include "bsp_samd51/drivers/pins_pycubed.hpp"
+#include "firmware/app/board.hpp"
 #include "tests/bsp_samd51/io_sim.hpp"
 
 namespace swarmsat::bsp {
@@ -140,6 +141,40 @@ TEST(Adc, BatteryThroughTheDivider) {
   EXPECT_EQ(rig.sim.starts, 3);
   const uint32_t low_battery_mv = mv * pycubed::kBatteryDividerMilli / 1000;
   EXPECT_NEAR(static_cast<double>(low_battery_mv), 3700.0, 6.0);
+}
+
+// The solar / charger channel as the flight board composes it (board.cpp):
+// L1PROG on PA07 = AIN7 of the battery's converter, scaled by the App with
+// app::kPyCubedSolarMaPerPinVMilli.
+TEST(Adc, SolarChargeCurrentOnAin7BesideTheBattery) {
+  EXPECT_EQ(pycubed::kSolarAdc.base, pycubed::kBatteryAdc.base);
+  EXPECT_EQ(pycubed::kChargeCurrent, pa(7));
+  EXPECT_EQ(pycubed::kChargeCurrentAin, 7);
+
+  Rig rig;
+  SamdAdcChannel solar(rig.converter, pycubed::kChargeCurrentAin);
+  ASSERT_EQ(rig.converter.init(0), hal::Status::ok);
+  PortSim port;
+  ASSERT_EQ(rig.battery.init(port.port(), pycubed::kBattery), hal::Status::ok);
+  ASSERT_EQ(solar.init(port.port(), pycubed::kChargeCurrent), hal::Status::ok);
+  EXPECT_EQ(port.port().GROUP[0].PMUX[3], 0x11);                         // PA06, PA07: function B
+  EXPECT_EQ(port.port().GROUP[0].PINCFG[7], regs::port::kPincfgPmuxen);  // digital input off
+
+  // 500 mA of charge current: 3.0567 V at L1PROG, code 3794 of 4096 at 3.3 V.
+  rig.sim.results = {0, 3794};  // first after the mux change is thrown away
+  uint32_t mv = 0;
+  ASSERT_EQ(solar.read_mv(mv), hal::Status::ok);
+  EXPECT_EQ(rig.sim.inputctrl_at_start, 7u | (adc::kMuxnegGnd << 8));  // AIN7 against GND
+  EXPECT_EQ(rig.sim.starts, 2);
+  const uint32_t ma = mv * app::kPyCubedSolarMaPerPinVMilli / 1000000;
+  EXPECT_NEAR(static_cast<double>(ma), 500.0, 1.0);
+
+  // Back to the battery: AIN6 again, with its own thrown-away conversion.
+  rig.sim.results = {4095, 1346};
+  ASSERT_EQ(rig.battery.read_mv(mv), hal::Status::ok);
+  EXPECT_EQ(rig.sim.inputctrl_at_start, 6u | (adc::kMuxnegGnd << 8));
+  EXPECT_EQ(mv, 1084u);
+  EXPECT_EQ(rig.sim.starts, 4);
 }
 
 TEST(Adc, ConversionThatNeverEndsIsATimeoutWithinItsBound) {

@@ -9,6 +9,7 @@
 
 #include "bsp_samd51/drivers/pins_pycubed.hpp"
 #include "bsp_samd51/drivers/sercom_i2c.hpp"
+#include "hal/wire/board_map.hpp"
 #include "tests/bsp_samd51/io_sim.hpp"
 
 namespace swarmsat::bsp {
@@ -207,6 +208,45 @@ TEST(I2cBaud, DatasheetFormulaWithRiseTime) {
 
   EXPECT_FALSE(i2c_baud_for(120000000, I2cSpeed::standard_100k, 0, b));  // BAUD 595
   EXPECT_FALSE(i2c_baud_for(0, I2cSpeed::standard_100k, 0, b));
+}
+
+// The bus as the flight board composes it for the dosimeter (board.cpp):
+// SERCOM4 on APB D, PB12 SDA / PB13 SCL on function C, 100 kHz from the
+// 48 MHz generator, the ADS122C04 at 0x40 (an assumption, docs/dosimeter.md).
+TEST(I2cBoardBus, DosimeterBusIsSercom4OnPb12Pb13At100kHz) {
+  EXPECT_EQ(pycubed::kI2cSercom.base, 0x43000000u);
+  EXPECT_EQ(pycubed::kI2cSercom.index, 4);
+  EXPECT_EQ(pycubed::kI2cSercom.gclk_core, 34);
+  EXPECT_EQ(pycubed::kI2cSercom.apb, regs::ApbBus::d);
+  EXPECT_EQ(pycubed::kI2cSercom.apb_bit, 0);
+  EXPECT_EQ(kSda, pb(12));
+  EXPECT_EQ(kScl, pb(13));
+  EXPECT_EQ(pycubed::kI2cPins.function, PortFunction::c);
+  EXPECT_EQ(pycubed::kI2cSpeed, I2cSpeed::standard_100k);
+  EXPECT_EQ(pycubed::kDosimeterI2cAddress, 0x40);
+  EXPECT_EQ(pycubed::kDosimeterI2cAddress, hal::wire::board::kDosimeterI2cAddress);
+
+  Rig r;
+  ASSERT_EQ(r.bus.init(pycubed::kI2cSpeed, pycubed::kI2cRiseNs), hal::Status::ok);
+  const regs::SercomI2cm& s = r.sercom.get().i2cm;
+  EXPECT_EQ(s.CTRLA, (5u << 2) | (2u << 20) | regs::sercom::kCtrlaEnable);
+  EXPECT_EQ(s.BAUD, 233u);  // 100 kHz at 48 MHz with 100 ns rise, symmetric
+  const regs::PortGroup& b = r.port.port().GROUP[1];
+  EXPECT_EQ(b.PMUX[6], 0x22);  // PB12 (even nibble), PB13 (odd nibble): function C
+  EXPECT_EQ(b.PINCFG[12], regs::port::kPincfgPmuxen | regs::port::kPincfgInen);
+  EXPECT_EQ(b.PINCFG[13], regs::port::kPincfgPmuxen | regs::port::kPincfgInen);
+
+  // The dosimeter's address on the wire: a probe, then RREG of register 0
+  // (ADS122C04: 0x20 | reg << 2) with a repeated start.
+  ASSERT_EQ(r.bus.transfer(pycubed::kDosimeterI2cAddress, nullptr, 0, nullptr, 0), hal::Status::ok);
+  EXPECT_EQ(r.sim.ops, (Ops{"S 80", "P"}));
+  r.sim.ops.clear();
+  r.sim.slave_bytes = {0x00};
+  const uint8_t rreg0 = 0x20;
+  uint8_t config0 = 0xFF;
+  ASSERT_EQ(r.bus.transfer(pycubed::kDosimeterI2cAddress, &rreg0, 1, &config0, 1), hal::Status::ok);
+  EXPECT_EQ(r.sim.ops, (Ops{"S 80", "W 20", "S 81", "P NACK"}));
+  EXPECT_EQ(config0, 0x00);
 }
 
 TEST(I2cBus, InitWritesMasterModeBaudPinsAndForcesIdle) {
