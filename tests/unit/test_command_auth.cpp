@@ -6,6 +6,8 @@
 // cuts at every byte of a persist leaving either the old or the new sequence.
 #include <gtest/gtest.h>
 
+#include "support/test_key.hpp"
+
 #include <cstdint>
 #include <vector>
 
@@ -34,10 +36,8 @@ using Bytes = std::vector<uint8_t>;
 
 // The fixed test key (DESIGN.md §7: tests use a test key; flight keys come
 // from a build-time file outside the repository).
-constexpr uint8_t kTestKey[] = {'s', 'w', 'a', 'r', 'm', 's', 'a', 't', '-', 't', 'e',
-                                's', 't', '-', 'k', 'e', 'y', '-', 'n', 'o', 't', '-',
-                                'f', 'o', 'r', '-', 'f', 'l', 'i', 'g', 'h', 't'};
-constexpr KeyRef kKey{kTestKey, sizeof(kTestKey)};
+using swarmsat::test::kTestKey;
+constexpr KeyRef kKey = swarmsat::test::kTestKeyRef;
 constexpr uint8_t kOtherKey[32] = {1, 2, 3};
 constexpr uint8_t kSat = 0x3A;
 constexpr hal::StorageGeometry kGeo = {16384, 512, 8192};

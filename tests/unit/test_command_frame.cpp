@@ -9,6 +9,8 @@
 // OpenSSL's HMAC.
 #include <gtest/gtest.h>
 
+#include "support/test_key.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -29,10 +31,8 @@ using swarmsat::Status;
 using Bytes = std::vector<uint8_t>;
 
 // The fixed test key. Never a flight key (DESIGN.md §7).
-constexpr uint8_t kTestKey[] = {'s', 'w', 'a', 'r', 'm', 's', 'a', 't', '-', 't', 'e',
-                                's', 't', '-', 'k', 'e', 'y', '-', 'n', 'o', 't', '-',
-                                'f', 'o', 'r', '-', 'f', 'l', 'i', 'g', 'h', 't'};
-constexpr KeyRef kKey{kTestKey, sizeof(kTestKey)};
+using swarmsat::test::kTestKey;
+constexpr KeyRef kKey = swarmsat::test::kTestKeyRef;
 
 // set_parameter(beacon_period_s = 60) to satellite 0x3A, sequence 0x01020304.
 const Bytes kGoldenSetParam = {

@@ -13,6 +13,8 @@
 //    beacon, the KEY line of the test key.
 #include <gtest/gtest.h>
 
+#include "support/test_key.hpp"
+
 #include <algorithm>
 #include <cstdint>
 #include <memory>
@@ -50,10 +52,8 @@ using swarmsat::test::FakeUart;
 using swarmsat::test::FakeWatchdog;
 using Bytes = std::vector<uint8_t>;
 
-constexpr uint8_t kTestKey[] = {'s', 'w', 'a', 'r', 'm', 's', 'a', 't', '-', 't', 'e',
-                                's', 't', '-', 'k', 'e', 'y', '-', 'n', 'o', 't', '-',
-                                'f', 'o', 'r', '-', 'f', 'l', 'i', 'g', 'h', 't'};
-constexpr KeyRef kKey{kTestKey, sizeof(kTestKey)};
+using swarmsat::test::kTestKey;
+constexpr KeyRef kKey = swarmsat::test::kTestKeyRef;
 constexpr uint8_t kOtherKey[32] = {9, 8, 7};
 constexpr uint8_t kSat = 0x3A;
 constexpr uint64_t kS = 1'000'000;
@@ -414,58 +414,7 @@ constexpr hal::EventMask kDio0Event = 1u << 3;
 using swarmsat::test::ModelPin;
 using swarmsat::test::ModelSpi;
 
-// The scheduler's sleep: fake time moves to the deadline, the model's next
-// event (TxDone) or the next scripted uplink, whichever comes first; a DIO0
-// rising edge is the radio's event. Uplinks reach the chip only if it is
-// listening then (as on the air).
-class ModelPower final : public hal::Power {
- public:
-  ModelPower(FakeClock& c, Sx1276Model& m) : clock_(c), model_(m) {
-    model_.set_dio0_listener([this](uint64_t, bool level) {
-      if (level) pending_ |= kDio0Event;
-    });
-  }
-  void uplink_at(uint64_t t_us, Bytes bytes, double rssi_dbm = -80) {
-    uplinks_.push_back({t_us, std::move(bytes), rssi_dbm});
-    std::stable_sort(uplinks_.begin(), uplinks_.end(),
-                     [](const Uplink& a, const Uplink& b) { return a.t_us < b.t_us; });
-  }
-  hal::EventMask sleep_until(uint64_t deadline_us, hal::EventMask mask) override {
-    mask |= hal::kEventShutdown;
-    for (int guard = 0; guard < 100000; ++guard) {
-      if (pending_ & mask) {
-        const hal::EventMask fired = pending_ & mask;
-        pending_ &= ~fired;
-        return fired;
-      }
-      if (clock_.now_us() >= deadline_us) return 0;
-      uint64_t next = deadline_us;
-      next = std::min(next, model_.next_event_us());
-      if (!uplinks_.empty()) next = std::min(next, uplinks_.front().t_us);
-      if (next == swarmsat::test::kForever) return hal::kEventShutdown;
-      clock_.advance_to(next);
-      model_.advance_to(clock_.now_us());
-      while (!uplinks_.empty() && uplinks_.front().t_us <= clock_.now_us()) {
-        const Uplink& u = uplinks_.front();
-        delivered += model_.deliver(clock_.now_us(), u.bytes, u.rssi_dbm, 10.0, true) ? 1 : 0;
-        uplinks_.erase(uplinks_.begin());
-      }
-    }
-    return hal::kEventShutdown;
-  }
-  uint32_t delivered = 0;
-
- private:
-  struct Uplink {
-    uint64_t t_us;
-    Bytes bytes;
-    double rssi_dbm;
-  };
-  FakeClock& clock_;
-  Sx1276Model& model_;
-  std::vector<Uplink> uplinks_;
-  hal::EventMask pending_ = 0;
-};
+using swarmsat::test::ModelPower;
 
 class RecordingReset final : public hal::ResetInfo {
  public:
@@ -540,7 +489,7 @@ struct Sat {
   AppConfig cfg;
   FakeClock clock;
   Sx1276Model model;
-  ModelPower power{clock, model};
+  ModelPower power{clock, model, kDio0Event};
   FakeUart uart;
   FakeStorage nvm;
   FakeStorage cmd_store;

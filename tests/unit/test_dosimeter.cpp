@@ -306,36 +306,7 @@ TEST(DosimeterBeacon, RadiationSummaryGolden) {
 
 constexpr hal::EventMask kDio0Event = 1u << 3;
 
-// Sleep in fake time to the deadline or the radio model's next event.
-class ModelPower final : public hal::Power {
- public:
-  ModelPower(FakeClock& c, swarmsat::sim::Sx1276Model& m) : clock_(c), model_(m) {
-    model_.set_dio0_listener([this](uint64_t, bool level) {
-      if (level) pending_ |= kDio0Event;
-    });
-  }
-  hal::EventMask sleep_until(uint64_t deadline_us, hal::EventMask mask) override {
-    mask |= hal::kEventShutdown;
-    for (int guard = 0; guard < 100000; ++guard) {
-      if (pending_ & mask) {
-        const hal::EventMask fired = pending_ & mask;
-        pending_ &= ~fired;
-        return fired;
-      }
-      if (clock_.now_us() >= deadline_us) return 0;
-      const uint64_t next = std::min(deadline_us, model_.next_event_us());
-      if (next == swarmsat::test::kForever) return hal::kEventShutdown;
-      clock_.advance_to(next);
-      model_.advance_to(clock_.now_us());
-    }
-    return hal::kEventShutdown;
-  }
-
- private:
-  FakeClock& clock_;
-  swarmsat::sim::Sx1276Model& model_;
-  hal::EventMask pending_ = 0;
-};
+using swarmsat::test::ModelPower;
 
 class RecordingSink final : public swarmsat::tasks::DosimeterSink {
  public:
@@ -387,7 +358,7 @@ struct Sat {
   swarmsat::app::AppConfig cfg;
   FakeClock clock;
   swarmsat::sim::Sx1276Model radio;
-  ModelPower power{clock, radio};
+  ModelPower power{clock, radio, kDio0Event};
   swarmsat::test::FakeUart uart;
   swarmsat::test::FakeStorage nvm;
   swarmsat::test::FakeWatchdog wdt{&clock};

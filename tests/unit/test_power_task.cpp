@@ -10,6 +10,8 @@
 // failures; the configuration keys.
 #include <gtest/gtest.h>
 
+#include "support/test_key.hpp"
+
 #include <algorithm>
 #include <memory>
 #include <string>
@@ -47,10 +49,8 @@ using swarmsat::test::ModelPin;
 using swarmsat::test::ModelSpi;
 using Bytes = std::vector<uint8_t>;
 
-constexpr uint8_t kTestKey[] = {'s', 'w', 'a', 'r', 'm', 's', 'a', 't', '-', 't', 'e',
-                                's', 't', '-', 'k', 'e', 'y', '-', 'n', 'o', 't', '-',
-                                'f', 'o', 'r', '-', 'f', 'l', 'i', 'g', 'h', 't'};
-constexpr KeyRef kKey{kTestKey, sizeof(kTestKey)};
+using swarmsat::test::kTestKey;
+constexpr KeyRef kKey = swarmsat::test::kTestKeyRef;
 constexpr uint8_t kSat = 0x3A;
 constexpr uint64_t kS = 1'000'000;
 constexpr hal::EventMask kDio0Event = 1u << 3;
@@ -61,40 +61,7 @@ constexpr uint32_t kPin7400 = 1911;  // 7401 mV
 constexpr uint32_t kPin7746 = 2000;  // 7746 mV
 constexpr uint32_t kPin7800 = 2014;  // 7800 mV
 
-// The scheduler's sleep: fake time moves to the deadline or the radio
-// model's next event (TxDone), whichever comes first; a DIO0 rising edge is
-// the radio's event.
-class ModelPower final : public hal::Power {
- public:
-  ModelPower(FakeClock& c, Sx1276Model& m) : clock_(c), model_(m) {
-    model_.set_dio0_listener([this](uint64_t, bool level) {
-      if (level) pending_ |= kDio0Event;
-    });
-  }
-  hal::EventMask sleep_until(uint64_t deadline_us, hal::EventMask mask) override {
-    ++sleeps;
-    mask |= hal::kEventShutdown;
-    for (int guard = 0; guard < 100000; ++guard) {
-      if (pending_ & mask) {
-        const hal::EventMask fired = pending_ & mask;
-        pending_ &= ~fired;
-        return fired;
-      }
-      if (clock_.now_us() >= deadline_us) return 0;
-      const uint64_t next = std::min(deadline_us, model_.next_event_us());
-      if (next == swarmsat::test::kForever) return hal::kEventShutdown;
-      clock_.advance_to(next);
-      model_.advance_to(clock_.now_us());
-    }
-    return hal::kEventShutdown;
-  }
-  uint32_t sleeps = 0;
-
- private:
-  FakeClock& clock_;
-  Sx1276Model& model_;
-  hal::EventMask pending_ = 0;
-};
+using swarmsat::test::ModelPower;
 
 AppConfig sat_config() {
   AppConfig cfg;
@@ -171,7 +138,7 @@ struct Sat {
   AppConfig cfg;
   FakeClock clock;
   Sx1276Model model;
-  ModelPower power{clock, model};
+  ModelPower power{clock, model, kDio0Event};
   FakeUart uart;
   FakeStorage own_nvm;
   FakeStorage& nvm;

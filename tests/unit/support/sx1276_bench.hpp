@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hal/gpio.hpp"
+#include "hal/power.hpp"
 #include "hal/spi.hpp"
 #include "port_host/sim/devices/sx1276_model.hpp"
 #include "support/fake_hal.hpp"
@@ -118,6 +119,60 @@ class ModelPin final : public hal::GpioPin {
   FakeClock& clock_;
   hal::EventMask event_;
   WaitLog* log_;
+};
+
+// The scheduler's sleep on the bench: fake time moves to the deadline, the
+// model's next event (TxDone) or the next scripted uplink, whichever comes
+// first; a DIO0 rising edge raises `dio0_event`. Uplinks reach the chip only
+// if it is listening then (as on the air).
+class ModelPower final : public hal::Power {
+ public:
+  ModelPower(FakeClock& c, sim::Sx1276Model& m, hal::EventMask dio0_event) : clock_(c), model_(m) {
+    model_.set_dio0_listener([this, dio0_event](uint64_t, bool level) {
+      if (level) pending_ |= dio0_event;
+    });
+  }
+  void uplink_at(uint64_t t_us, std::vector<uint8_t> bytes, double rssi_dbm = -80) {
+    uplinks_.push_back({t_us, std::move(bytes), rssi_dbm});
+    std::stable_sort(uplinks_.begin(), uplinks_.end(),
+                     [](const Uplink& a, const Uplink& b) { return a.t_us < b.t_us; });
+  }
+  hal::EventMask sleep_until(uint64_t deadline_us, hal::EventMask mask) override {
+    ++sleeps;
+    mask |= hal::kEventShutdown;
+    for (int guard = 0; guard < 100000; ++guard) {
+      if (pending_ & mask) {
+        const hal::EventMask fired = pending_ & mask;
+        pending_ &= ~fired;
+        return fired;
+      }
+      if (clock_.now_us() >= deadline_us) return 0;
+      uint64_t next = std::min(deadline_us, model_.next_event_us());
+      if (!uplinks_.empty()) next = std::min(next, uplinks_.front().t_us);
+      if (next == kForever) return hal::kEventShutdown;
+      clock_.advance_to(next);
+      model_.advance_to(clock_.now_us());
+      while (!uplinks_.empty() && uplinks_.front().t_us <= clock_.now_us()) {
+        const Uplink& u = uplinks_.front();
+        delivered += model_.deliver(clock_.now_us(), u.bytes, u.rssi_dbm, 10.0, true) ? 1 : 0;
+        uplinks_.erase(uplinks_.begin());
+      }
+    }
+    return hal::kEventShutdown;
+  }
+  uint32_t delivered = 0;
+  uint32_t sleeps = 0;
+
+ private:
+  struct Uplink {
+    uint64_t t_us;
+    std::vector<uint8_t> bytes;
+    double rssi_dbm;
+  };
+  FakeClock& clock_;
+  sim::Sx1276Model& model_;
+  std::vector<Uplink> uplinks_;
+  hal::EventMask pending_ = 0;
 };
 
 }  // namespace swarmsat::test
