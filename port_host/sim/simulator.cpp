@@ -266,20 +266,27 @@ void Simulator::apply_faults() {
         restart(n, hal::ResetCause::external, "reset_line");
       } else {
         log(n, "power", "off off_s=" + std::to_string(static_cast<uint64_t>(f.off_s)));
-        if (n.uhf) n.uhf->set_reset_line(n.local_us, false);  // the radio loses power too
-        if (n.log_flash) n.log_flash->cut_power_at(n.local_us, SpiNorCutMode::scatter);  // mid-operation: torn
-        if (n.power) {
-          advance_power(n, n.local_us);
-          n.power->loads().power_off();
-        }
-        n.state = Node::State::finished;
-        n.console.flush();
-        stop(n);
-        n.state = Node::State::off;
-        n.power_on_at = now_us_ + static_cast<uint64_t>(f.off_s * 1e6 + 0.5);
+        power_off(n, now_us_ + static_cast<uint64_t>(f.off_s * 1e6 + 0.5));
       }
     }
   }
+}
+
+// The board loses power (a cut, a brown-out) until back_on_at: the node's
+// process ends wherever it is, its radio goes dark, its log flash is torn
+// mid-operation, its loads go to zero.
+void Simulator::power_off(Node& n, uint64_t back_on_at) {
+  if (n.uhf) n.uhf->set_reset_line(n.local_us, false);
+  if (n.log_flash) n.log_flash->cut_power_at(n.local_us, SpiNorCutMode::scatter);
+  if (n.power) {
+    advance_power(n, n.local_us);
+    n.power->loads().power_off();
+  }
+  n.state = Node::State::finished;
+  n.console.flush();
+  stop(n);
+  n.state = Node::State::off;
+  n.power_on_at = back_on_at;
 }
 
 uint64_t Simulator::next_time() const {
@@ -345,14 +352,7 @@ const SimSummary& Simulator::run() {
       if (n.browned_out && n.state != Node::State::off && n.state != Node::State::finished) {
         log(n, "power", "brown_out battery_v=" + std::to_string(n.power->battery_v()));
         ++n.sum.brown_outs;
-        n.state = Node::State::finished;
-        n.console.flush();
-        stop(n);
-        if (n.uhf) n.uhf->set_reset_line(n.local_us, false);
-        if (n.log_flash) n.log_flash->cut_power_at(n.local_us, SpiNorCutMode::scatter);
-        n.power->loads().power_off();
-        n.state = Node::State::off;
-        n.power_on_at = now_us_ + 60000000;  // looked at again every minute
+        power_off(n, now_us_ + 60000000);  // looked at again every minute
         continue;
       }
       if (n.state == Node::State::off && n.power_on_at <= now_us_ && n.browned_out) {

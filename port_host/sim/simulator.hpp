@@ -123,6 +123,7 @@ class Simulator {
   void deliver_rf();
   static uint64_t fault_us(const Fault& f);
   void apply_faults();
+  void power_off(Node& n, uint64_t back_on_at);
   void progress(bool final);
 
   Scenario scenario_;
