@@ -78,6 +78,7 @@ RfWorld::RfWorld(const Scenario& s, uint64_t end_us, const std::string& out_dir,
       listen_since_(s.nodes.size(), kNever),
       channel_(s.seed * 0x9E3779B97F4A7C15ull + 0x5F0, [this](rf::NodeId id, uint64_t t) { return position(id, t); },
                [this](rf::NodeId a, rf::NodeId b, uint64_t t) { return path(a, b, t); }) {
+  channel_.set_injected_loss(s.rf_injected_loss);
   const double duration_s = static_cast<double>(end_us) / 1e6;
   for (const NodeSpec& n : s.nodes) {
     names_.push_back(n.name);

@@ -143,7 +143,7 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
   if (!j.is_object()) fail(origin, "the top level must be an object");
   static const std::set<std::string> known = {"name",   "seed",      "duration_s",     "launch",
                                               "nodes",  "faults",    "description",    "epoch_utc",
-                                              "ground_stations"};
+                                              "ground_stations", "rf"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key())) fail(origin, "unknown field '" + it.key() + "'");
 
@@ -253,6 +253,18 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
       s.epoch_jd = julian_date_from_iso8601(s.epoch_utc);
     } catch (const std::runtime_error& e) {
       fail(origin, std::string("epoch_utc: ") + e.what());
+    }
+  }
+  if (j.contains("rf")) {
+    const json& r = j.at("rf");
+    if (!r.is_object()) fail(origin, "rf must be an object");
+    for (auto it = r.begin(); it != r.end(); ++it)
+      if (it.key() != "injected_loss") fail(origin, "rf: unknown field '" + it.key() + "'");
+    if (r.contains("injected_loss")) {
+      const json& v = r.at("injected_loss");
+      if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 1)
+        fail(origin, "rf.injected_loss must be a number in [0, 1]");
+      s.rf_injected_loss = v.get<double>();
     }
   }
   if (j.contains("ground_stations")) {

@@ -87,6 +87,9 @@ struct Scenario {
   std::string epoch_utc = "2027-01-01T00:00:00Z";  // simulated time 0
   double epoch_jd = 2461406.5;                      // the same, as a Julian date
   std::vector<GroundStationSpec> ground_stations;
+  // "rf": {"injected_loss": p}: every reception dropped with probability p on
+  // top of the link physics (docs/rf-channel.md), to test protocols.
+  double rf_injected_loss = 0;
 };
 
 // "YYYY-MM-DDTHH:MM:SS[.fff]Z" to a Julian date (UTC); throws on bad input.

@@ -427,7 +427,7 @@ const SimSummary& Simulator::run() {
     summary_.stations = rf_->station_summaries();
     const rf::RfChannel& c = rf_->channel();
     summary_.rf = {c.transmissions(), c.receptions_ok(), c.receptions_crc_error(), c.lost_collision(),
-                   c.lost_half_duplex()};
+                   c.lost_half_duplex(), c.lost_injected()};
     for (auto& np : nodes_)
       np->sum.radio_not_listening = static_cast<uint32_t>(c.not_listening(static_cast<rf::NodeId>(np->index)));
   }

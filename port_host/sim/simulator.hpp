@@ -76,7 +76,7 @@ struct SimSummary {
   std::vector<StationSummary> stations;
   struct Rf {
     uint64_t transmissions = 0, receptions_ok = 0, receptions_crc_error = 0, lost_collision = 0,
-             lost_half_duplex = 0;
+             lost_half_duplex = 0, lost_injected = 0;
   } rf;
   bool ok() const;
   uint64_t total_overruns() const;

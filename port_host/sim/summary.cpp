@@ -43,6 +43,7 @@ std::string format_summary(const SimSummary& s) {
                   static_cast<unsigned long long>(s.rf.lost_collision),
                   static_cast<unsigned long long>(s.rf.lost_half_duplex));
     o << buf;
+    if (s.rf.lost_injected) o << "rf: " << s.rf.lost_injected << " receptions dropped by injected loss\n";
   }
   for (const NodeSummary& n : s.nodes)
     if (n.radio_rx || n.radio_missed || n.radio_not_listening) {
@@ -129,7 +130,7 @@ std::string summary_json(const SimSummary& s) {
   if (s.rf.transmissions)
     j["rf"] = {{"transmissions", s.rf.transmissions},     {"receptions_ok", s.rf.receptions_ok},
                {"receptions_crc_error", s.rf.receptions_crc_error}, {"lost_collision", s.rf.lost_collision},
-               {"lost_half_duplex", s.rf.lost_half_duplex}};
+               {"lost_half_duplex", s.rf.lost_half_duplex}, {"lost_injected", s.rf.lost_injected}};
   return j.dump(2) + "\n";
 }
 

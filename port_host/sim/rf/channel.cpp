@@ -131,8 +131,8 @@ double RfChannel::rx_power_dbm(const RfPacket& p, NodeId rx, double distance_m) 
   return received_power_dbm(ends, distance_m, p.frequency_hz);
 }
 
-double RfChannel::uniform(const RfPacket& p, NodeId rx) const {
-  uint64_t h = splitmix64(seed_);
+double RfChannel::uniform(const RfPacket& p, NodeId rx, uint64_t salt) const {
+  uint64_t h = splitmix64(seed_ ^ salt);
   h = splitmix64(h ^ p.tx_node);
   h = splitmix64(h ^ p.tx_seq);
   h = splitmix64(h ^ (static_cast<uint64_t>(rx) << 1));
@@ -208,6 +208,10 @@ void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb, const MissCallba
     // on (the first to arrive), with a CRC error.
     if (captured_away || (collided && !synced_first)) continue;
 
+    if (injected_loss_ > 0 && uniform(pkt, pd.rx, 0x1055u) < injected_loss_) {
+      ++lost_injected_;
+      continue;  // faded out: the receiver hears nothing
+    }
     const double per = lora_packet_error_probability(margin, pkt.payload.size());
     const bool survived = lora_packet_survives(per, uniform(pkt, pd.rx));
     const bool crc_ok = survived && !collided;

@@ -25,6 +25,11 @@
 // - Randomness: one uniform per (transmission, receiver) from splitmix64 of
 //   (seed, tx node, that node's transmission count, rx node): the outcome
 //   does not depend on the order the caller interleaves nodes' calls in.
+// - Injected loss (set_injected_loss, a scenario's "rf.injected_loss"): on
+//   top of the physics, each reception that would be reported is dropped
+//   with that probability (a second, independent draw per (transmission,
+//   receiver)); the receiver hears nothing, as in a fade. For testing
+//   protocols against a lossy link.
 //
 // Contract: all start_tx()/set_rx() with times <= t must have been made before
 // advance_to(t); times passed in must be >= the last advance_to() time.
@@ -123,12 +128,17 @@ class RfChannel {
   // nodes are allowed).
   static uint64_t min_lookahead_us();
 
+  // Probability in [0, 1] that a reception is dropped on top of the physics.
+  void set_injected_loss(double probability) { injected_loss_ = probability; }
+  double injected_loss() const { return injected_loss_; }
+
   // Counters.
   uint64_t transmissions() const { return tx_count_; }
   uint64_t receptions_ok() const { return rx_ok_; }
   uint64_t receptions_crc_error() const { return rx_crc_error_; }
   uint64_t lost_collision() const { return lost_collision_; }
   uint64_t lost_half_duplex() const { return lost_half_duplex_; }
+  uint64_t lost_injected() const { return lost_injected_; }
   // Packets in reach of a node (a path existed) that it did not hear whole
   // because it was not listening on their carrier and modulation throughout.
   uint64_t not_listening(NodeId node) const {
@@ -167,7 +177,7 @@ class RfChannel {
   bool listening_throughout(const Node& n, uint64_t from, uint64_t to, const RfPacket& p) const;
   static bool transmitting_during(const Node& n, uint64_t from, uint64_t to);
   double rx_power_dbm(const RfPacket& p, NodeId rx, double distance_m);
-  double uniform(const RfPacket& p, NodeId rx) const;
+  double uniform(const RfPacket& p, NodeId rx, uint64_t salt = 0) const;
   void prune();
 
   uint64_t seed_;
@@ -179,7 +189,9 @@ class RfChannel {
   std::map<uint64_t, Tx> txs_;  // by global transmission id
   std::vector<Pending> pending_;
 
+  double injected_loss_ = 0;
   uint64_t tx_count_ = 0, rx_ok_ = 0, rx_crc_error_ = 0, lost_collision_ = 0, lost_half_duplex_ = 0;
+  uint64_t lost_injected_ = 0;
 };
 
 }  // namespace swarmsat::sim::rf
