@@ -10,7 +10,10 @@ add_library(swarmsat_ground_lib STATIC
   cli.cpp
   command_spec.cpp
   decode.cpp
+  downlink.cpp
+  downlink_archive.cpp
   key_file.cpp
+  record_types.cpp
   reply.cpp
   script.cpp
   sequence_file.cpp

@@ -15,8 +15,10 @@
 #include "ground/capture.hpp"
 #include "ground/command_spec.hpp"
 #include "ground/decode.hpp"
+#include "ground/downlink.hpp"
 #include "ground/error.hpp"
 #include "ground/key_file.hpp"
+#include "ground/record_types.hpp"
 #include "ground/script.hpp"
 #include "ground/sign.hpp"
 #include "ground/station.hpp"
@@ -217,6 +219,41 @@ int cmd_station(const Args& a, Streams io) {
   return run_station(run, session, io.err);
 }
 
+// ---------------------------------------------------------------- downlink
+
+int cmd_downlink(const Args& a, Streams io) {
+  DownlinkToolConfig cfg(load_key_file(require(a, "--key")));
+  cfg.seq_file = require(a, "--seq-file");
+  cfg.satellite_id = static_cast<uint8_t>(parse_uint(require(a, "--sat"), 0xFF, "--sat"));
+  cfg.out_dir = require(a, "--out");
+  if (auto t = a.get("--types")) cfg.types = parse_record_types(*t);
+  if (auto v = a.get("--from-seq")) cfg.seq_first = static_cast<uint32_t>(parse_uint(*v, UINT32_MAX, "--from-seq"));
+  if (auto v = a.get("--to-seq")) cfg.seq_last = static_cast<uint32_t>(parse_uint(*v, UINT32_MAX, "--to-seq"));
+  if (auto v = a.get("--from-time")) cfg.t_first_s = static_cast<uint32_t>(parse_uint(*v, UINT32_MAX, "--from-time"));
+  if (auto v = a.get("--to-time")) cfg.t_last_s = static_cast<uint32_t>(parse_uint(*v, UINT32_MAX, "--to-time"));
+  if (auto v = a.get("--after-s")) cfg.after_s = static_cast<double>(parse_uint(*v, UINT32_MAX, "--after-s"));
+  if (auto v = a.get("--max-sessions"))
+    cfg.max_sessions = static_cast<uint32_t>(parse_uint(*v, 100000, "--max-sessions"));
+  if (cfg.seq_last && *cfg.seq_last < cfg.seq_first) throw InputError("--to-seq is below --from-seq");
+  if (cfg.t_last_s < cfg.t_first_s) throw InputError("--to-time is below --from-time");
+  if (!a.positional.empty()) throw InputError("downlink: unexpected argument '" + a.positional[0] + "'");
+  StationRun run;
+  run.tool = "downlink";
+  run.socket_path = require(a, "--socket");
+  if (auto t = a.get("--connect-timeout"))
+    run.connect_timeout_s = static_cast<double>(parse_uint(*t, 3600, "--connect-timeout"));
+  std::ofstream log_file;
+  if (auto l = a.get("--log")) {
+    log_file.open(*l, std::ios::trunc);
+    if (!log_file) throw InputError(*l + ": cannot write the log");
+  }
+  std::ofstream discard;  // no --log: the session's JSON lines go nowhere
+  DownlinkSession session(std::move(cfg), a.get("--log") ? log_file : discard, io.err);
+  const int rc = run_station(run, session, io.err);
+  if (rc != kExitOk) return rc;
+  return session.complete() ? kExitOk : kExitPartial;
+}
+
 // ------------------------------------------------------------------ keygen
 
 int cmd_keygen(const Args& a, Streams io) {
@@ -268,6 +305,14 @@ std::string usage() {
          "      Operate a simulated ground station (docs/ground-station-protocol.md): log every\n"
          "      packet heard as a JSON line (to --log, else stdout) and send what the script says\n"
          "      (--script, else lines typed on stdin). Script grammar: docs/operator.md.\n"
+         "  downlink --socket PATH --key FILE --seq-file FILE --sat ID --out DIR [--types LIST]\n"
+         "           [--from-seq N] [--to-seq N] [--from-time S] [--to-time S] [--after-s S]\n"
+         "           [--max-sessions N] [--log FILE] [--connect-timeout S]\n"
+         "      Fetch the satellite's flight log through a simulated station\n"
+         "      (docs/formats/downlink.md): at each beacon, ask for what DIR still lacks; ack\n"
+         "      every burst; keep records.bin + coverage.txt in DIR (a later run resumes), one\n"
+         "      CSV per record type and summary.json. --to-seq default: the newest record when\n"
+         "      the first session starts. Exit 3 when the range is only partly received.\n"
          "  keygen --out FILE\n"
          "      Write a new random 32-byte key file (mode 0600; never overwrites).\n"
          "\n"
@@ -276,7 +321,8 @@ std::string usage() {
          "  1  failure: I/O (sequence file, socket), the simulator closed or broke the protocol,\n"
          "     or a station action could not be carried out (see the log's error/refused lines)\n"
          "  2  bad input: usage, unreadable or malformed packet/key/sequence/script file,\n"
-         "     unknown or out-of-bounds command, --seq not above the last used\n";
+         "     unknown or out-of-bounds command, --seq not above the last used\n"
+         "  3  downlink: the run ended with part of the range still missing (listed)\n";
 }
 
 int run_cli(const std::vector<std::string>& args, Streams io) {
@@ -308,9 +354,16 @@ int run_cli(const std::vector<std::string>& args, Streams io) {
                      {"--socket", "--key", "--seq-file", "--script", "--log", "--connect-timeout"},
                      {}),
           io);
+    if (sub == "downlink")
+      return cmd_downlink(parse_args(args, 1,
+                                     {"--socket", "--key", "--seq-file", "--sat", "--out", "--types",
+                                      "--from-seq", "--to-seq", "--from-time", "--to-time", "--after-s",
+                                      "--max-sessions", "--log", "--connect-timeout"},
+                                     {}),
+                          io);
     if (sub == "keygen") return cmd_keygen(parse_args(args, 1, {"--out"}, {}), io);
     throw InputError("unknown subcommand '" + sub +
-                     "' (decode, sign, station, keygen; see --help)");
+                     "' (decode, sign, station, downlink, keygen; see --help)");
   } catch (const InputError& e) {
     io.err << prog << " " << sub << ": " << e.what() << "\n";
     return kExitBadInput;

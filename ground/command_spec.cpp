@@ -5,7 +5,9 @@
 
 #include "firmware/app/modes.hpp"
 #include "firmware/comms/command_table.hpp"
+#include "firmware/comms/downlink_frame.hpp"
 #include "ground/error.hpp"
+#include "ground/record_types.hpp"
 
 namespace swarmsat::ground {
 namespace {
@@ -25,6 +27,7 @@ constexpr Name kNames[] = {
     {"telemetry", CommandId::telemetry_snapshot},
     {"reboot-arm", CommandId::reboot_arm},
     {"reboot-confirm", CommandId::reboot_confirm},
+    {"downlink-start", CommandId::downlink_start},
 };
 
 std::string join(const std::vector<std::string>& w) {
@@ -91,7 +94,10 @@ std::string command_synopsis() {
          std::to_string(comms::kSnapshotSelectorMax) +
          "]\n"
          "  reboot-arm\n"
-         "  reboot-confirm   (within 60 s of the arm, the very next sequence number)\n";
+         "  reboot-confirm   (within 60 s of the arm, the very next sequence number)\n"
+         "  downlink-start TYPES [SEQ_FIRST [SEQ_LAST|last [T_FIRST_S [T_LAST_S|last]]]]\n"
+         "                   (TYPES: all, or e.g. power_sample,dosimeter; ranges inclusive;\n"
+         "                   `swarmsat-ground downlink` runs whole sessions)\n";
 }
 
 CommandRequest parse_command_words(const std::vector<std::string>& w, const NowMs& now) {
@@ -150,6 +156,23 @@ CommandRequest parse_command_words(const std::vector<std::string>& w, const NowM
       put_be(r.args, t, 8);
       break;
     }
+    case comms::HandlerKind::downlink_start: {
+      const char* usage = "downlink-start TYPES [SEQ_FIRST [SEQ_LAST|last [T_FIRST_S [T_LAST_S|last]]]]";
+      want_args(w, 1, 5, usage);
+      auto at = [&](size_t i, uint32_t dflt, const char* what) -> uint32_t {
+        if (w.size() <= i || w[i] == "last") return dflt;
+        return static_cast<uint32_t>(parse_uint(w[i], UINT32_MAX, std::string("downlink-start ") + what));
+      };
+      comms::DownlinkRequest q;
+      q.types = parse_record_types(w[1]);
+      q.seq_first = at(2, 0, "SEQ_FIRST");
+      q.seq_last = at(3, UINT32_MAX, "SEQ_LAST");
+      q.t_first_s = at(4, 0, "T_FIRST_S");
+      q.t_last_s = at(5, UINT32_MAX, "T_LAST_S");
+      r.args.resize(comms::kDownlinkRequestSize);
+      comms::encode_downlink_request(q, r.args.data());
+      break;
+    }
     case comms::HandlerKind::telemetry_snapshot:
       want_args(w, 0, 1, "telemetry [SELECTOR]");
       if (w.size() == 2)
@@ -180,6 +203,9 @@ CommandRequest parse_command_words(const std::vector<std::string>& w, const NowM
           break;
         case comms::HandlerKind::telemetry_snapshot:
           bound = "0.." + std::to_string(comms::kSnapshotSelectorMax);
+          break;
+        case comms::HandlerKind::downlink_start:
+          bound = "SEQ_FIRST <= SEQ_LAST and T_FIRST_S <= T_LAST_S";
           break;
         default: break;
       }

@@ -6,6 +6,7 @@
 #include "firmware/comms/beacon.hpp"
 #include "firmware/comms/command_frame.hpp"
 #include "firmware/comms/command_table.hpp"
+#include "firmware/comms/downlink_frame.hpp"
 #include "firmware/core/hmac.hpp"
 #include "ground/command_spec.hpp"
 #include "ground/reply.hpp"
@@ -106,6 +107,15 @@ Json decode_command_json(const Bytes& b, const Key* key) {
       }
       case HandlerKind::time_sync: j["unix_ms"] = decode_time_sync(f.args); break;
       case HandlerKind::telemetry_snapshot: j["selector"] = f.arg_len ? f.args[0] : 0; break;
+      case HandlerKind::downlink_start: {
+        const DownlinkRequest q = decode_downlink_request(f.args);
+        j["types"] = q.types;
+        j["seq_first"] = q.seq_first;
+        j["seq_last"] = q.seq_last;
+        j["t_first_s"] = q.t_first_s;
+        j["t_last_s"] = q.t_last_s;
+        break;
+      }
       default: break;
     }
   }

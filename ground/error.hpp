@@ -11,6 +11,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;  // I/O, connection, an action that could not be done
 inline constexpr int kExitBadInput =
     2;  // usage, unreadable or corrupt input, out-of-bounds command
+inline constexpr int kExitPartial = 3;  // downlink: part of the range still missing
 
 // Something the operator gave us is wrong; the message names it.
 struct InputError : std::runtime_error {

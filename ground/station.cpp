@@ -345,7 +345,7 @@ void send_all(int fd, const std::string& s) {
 class StdinLines {
  public:
   StdinLines(int fd, bool on) : fd_(fd), open_(on) {}
-  void drain(StationSession& s) {
+  void drain(LockstepSession& s) {
     while (open_) {
       pollfd p{fd_, POLLIN, 0};
       if (::poll(&p, 1, 0) <= 0 || (p.revents & (POLLIN | POLLHUP | POLLERR)) == 0) return;
@@ -375,7 +375,7 @@ class StdinLines {
 
 }  // namespace
 
-int run_station(const StationRun& run, StationSession& session, std::ostream& err) {
+int run_station(const StationRun& run, LockstepSession& session, std::ostream& err) {
   int rc = kExitOk;
   int fd = -1;
   try {
@@ -410,10 +410,10 @@ int run_station(const StationRun& run, StationSession& session, std::ostream& er
       if (buf.size() > kMaxLine) throw IoError("protocol: a line longer than 64 KiB");
     }
   } catch (const InputError& e) {
-    err << "swarmsat-ground station: " << e.what() << "\n";
+    err << "swarmsat-ground " << run.tool << ": " << e.what() << "\n";
     rc = kExitBadInput;
   } catch (const std::exception& e) {
-    err << "swarmsat-ground station: " << e.what() << "\n";
+    err << "swarmsat-ground " << run.tool << ": " << e.what() << "\n";
     rc = kExitFailure;
   }
   if (fd >= 0) ::close(fd);

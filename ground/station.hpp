@@ -23,24 +23,39 @@ struct StationConfig {
   std::vector<Action> actions;
 };
 
-// The protocol logic without the socket: one message in, the answer out.
-class StationSession {
+// What run_station drives: the protocol logic of one tool without the
+// socket (`station` here, `downlink` in ground/downlink.hpp).
+class LockstepSession {
  public:
-  StationSession(StationConfig cfg, std::ostream& log, std::ostream& err);
-
+  virtual ~LockstepSession() = default;
   // Handles one simulator message. Returns the lines to send back (each a
   // JSON object: tx..., then done) -- empty for messages that are not
   // answered (refused, end, unknown types). Sets finished() on end.
-  std::vector<Json> handle(const Json& msg);
+  virtual std::vector<Json> handle(const Json& msg) = 0;
+  // A line the operator typed (stdin) while running.
+  virtual void add_line(const std::string& line) = 0;
+  virtual bool finished() const = 0;
+  // Failures that make the exit code 1 although the run reached its end.
+  virtual int action_errors() const = 0;
+  // The stderr summary.
+  virtual std::string summary() const = 0;
+};
+
+// The protocol logic without the socket: one message in, the answer out.
+class StationSession final : public LockstepSession {
+ public:
+  StationSession(StationConfig cfg, std::ostream& log, std::ostream& err);
+
+  std::vector<Json> handle(const Json& msg) override;
 
   // Adds an action typed by the operator (stdin) while running; fires with
   // the next message. Errors are reported on err and the line is dropped.
-  void add_line(const std::string& line);
+  void add_line(const std::string& line) override;
 
-  bool finished() const { return finished_; }
-  int action_errors() const { return action_errors_; }
+  bool finished() const override { return finished_; }
+  int action_errors() const override { return action_errors_; }
   // The stderr summary: packets heard per satellite, commands sent, replies verified.
-  std::string summary() const;
+  std::string summary() const override;
 
  private:
   struct Sent {
@@ -80,11 +95,12 @@ struct StationRun {
   double connect_timeout_s = 10;
   bool read_stdin = false;  // operator lines on fd 0, read without blocking
   int stdin_fd = 0;
+  std::string tool = "station";  // names the tool in error messages
 };
 
 // Connects, runs the session to `end`, prints the summary on err. Returns
 // the exit code: 0, or 1 when the connection failed or was lost before end,
 // the simulator broke the protocol, or an action could not be carried out.
-int run_station(const StationRun& run, StationSession& session, std::ostream& err);
+int run_station(const StationRun& run, LockstepSession& session, std::ostream& err);
 
 }  // namespace swarmsat::ground

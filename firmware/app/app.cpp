@@ -40,10 +40,16 @@ App::App(const Board& board, const AppConfig& cfg)
     beacon_->set_uplink_sink(&*commands_);
     beacon_->set_command_counters(&commands_->authenticator());
     if (dosimeter_) beacon_->set_dosimeter(&*dosimeter_);
+    if (log_) {
+      comms::derive_downlink_key(key, downlink_key_);
+      downlink_.emplace(*uhf_, sched_, *this, log_->store(), &*beacon_, cfg_.satellite_id,
+                        comms::KeyRef{downlink_key_, sizeof(downlink_key_)}, console_);
+      downlink_->set_uplink_sink(&*commands_);
+    }
   }
   core::Task* const tasks[kTaskCount] = {&health_,   &mode_task_, &heartbeat_, beacon_ ? &*beacon_ : nullptr,
                                          &power_, dosimeter_ ? &*dosimeter_ : nullptr,
-                                         log_task_ ? &*log_task_ : nullptr};
+                                         log_task_ ? &*log_task_ : nullptr, downlink_ ? &*downlink_ : nullptr};
   for (uint8_t t = 0; t < kTaskCount; ++t) {
     ids_[t] = kNoTask;
     if (!tasks[t]) continue;  // this board lacks the hardware
@@ -53,6 +59,7 @@ App::App(const Board& board, const AppConfig& cfg)
   }
   if (beacon_) beacon_->bind(ids_[kTaskBeacon]);
   if (dosimeter_) dosimeter_->bind(ids_[kTaskDosimeter]);
+  if (downlink_) downlink_->bind(ids_[kTaskDownlink]);
 }
 
 uint32_t App::period_us(Mode m, TaskIndex t) const {
@@ -174,11 +181,18 @@ void App::enter_safe() {
   console_.line(w);
 }
 
+// Whatever takes the satellite out of downlink (a command, the battery, the
+// session's own end) stops the session and frees the radio.
+void App::leave_downlink() {
+  count_exit();
+  if (downlink_) downlink_->abort();
+}
+
 inline constexpr ModeHooks kModeHooks[kModeCount] = {
     /* deploy    */ {&App::count_entry, &App::count_exit},
     /* nominal   */ {&App::count_entry, &App::count_exit},
     /* low_power */ {&App::count_entry, &App::count_exit},
-    /* downlink  */ {&App::count_entry, &App::count_exit},
+    /* downlink  */ {&App::count_entry, &App::leave_downlink},
     /* safe      */ {&App::enter_safe, &App::count_exit},
 };
 
@@ -261,6 +275,17 @@ void App::fill_snapshot(comms::TelemetrySnapshot& s) const {
     s.beacons_sent = beacon_->stats().sent;
     s.last_uplink_rssi_dbm = static_cast<int16_t>(beacon_->stats().last_uplink_rssi_dbm);
   }
+}
+
+Result<uint32_t> App::start_downlink(const comms::DownlinkRequest& req, uint32_t session,
+                                     uint64_t now_us) {
+  if (!downlink_ || !downlink_->can_start()) return Status::not_supported;
+  const Status s = request_mode(Mode::downlink, ModeReason::ground_command);
+  if (s != Status::ok) return s;
+  const Status started = downlink_->start(req, session, now_us);
+  if (started != Status::ok) return started;
+  const flight_log::LogStore& store = log_->store();
+  return store.has_records() ? store.last_seq() : 0u;
 }
 
 void App::commanded_reset() {

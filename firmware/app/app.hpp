@@ -18,6 +18,7 @@
 #include "firmware/drivers/sx1276/sx1276.hpp"
 #include "firmware/tasks/beacon_task.hpp"
 #include "firmware/tasks/dosimeter_task.hpp"
+#include "firmware/tasks/downlink_task.hpp"
 #include "firmware/tasks/log_task.hpp"
 #include "firmware/app/flight_log.hpp"
 #include "firmware/tasks/health_task.hpp"
@@ -68,6 +69,10 @@ class App final : public CommandPlant {
   // Marks the boot record clean (a reset the ground asked for is not an
   // unexpected one: the next boot resumes the mode), then resets the board.
   void commanded_reset() override;
+  // Enters downlink mode and starts the session (refused without a log or a
+  // radio, or when the mode table forbids downlink from here).
+  Result<uint32_t> start_downlink(const comms::DownlinkRequest& req, uint32_t session,
+                                  uint64_t now_us) override;
 
   const BootRecord& boot_record() const { return record_; }
   const SelfTestResult& selftest() const { return selftest_; }
@@ -90,6 +95,8 @@ class App final : public CommandPlant {
   const CommandHandler* commands() const { return commands_ ? &*commands_ : nullptr; }
   CommandHandler* commands() { return commands_ ? &*commands_ : nullptr; }
   const AppConfig& config() const { return cfg_; }
+  // The bulk downlink, when the board has the radio and the log flash.
+  const tasks::DownlinkTask* downlink() const { return downlink_ ? &*downlink_ : nullptr; }
   static constexpr core::TaskId kNoTask = 0xFF;
   uint32_t refused_transitions() const { return refused_transitions_; }
 
@@ -97,6 +104,7 @@ class App final : public CommandPlant {
   void count_entry();
   void count_exit();
   void enter_safe();
+  void leave_downlink();
 
  private:
   void enter_mode(Mode to, ModeReason why);
@@ -130,6 +138,8 @@ class App final : public CommandPlant {
   std::optional<tasks::BeaconTask> beacon_;
   NoCommandStorage no_command_store_;
   std::optional<CommandHandler> commands_;
+  uint8_t downlink_key_[32] = {};
+  std::optional<tasks::DownlinkTask> downlink_;  // radio and log flash
   core::TaskId ids_[kTaskCount] = {};
 };
 

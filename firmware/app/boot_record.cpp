@@ -27,7 +27,7 @@ bool decode_boot_record(const uint8_t in[kBootRecordSize], BootRecord& r, uint32
   if (crc32(in, kCrcOffset) != load_le32(in + kCrcOffset)) return false;
   if (in[5] > static_cast<uint8_t>(hal::ResetCause::lockup)) return false;
   if (in[6] >= kModeCount) return false;
-  if ((in[7] & 0x7F) > static_cast<uint8_t>(ModeReason::downlink_done)) return false;
+  if ((in[7] & 0x7F) > static_cast<uint8_t>(ModeReason::downlink_timeout)) return false;
   r.reset_cause = static_cast<hal::ResetCause>(in[5]);
   r.last_mode = static_cast<Mode>(in[6]);
   r.last_reason = static_cast<ModeReason>(in[7] & 0x7F);

@@ -1,5 +1,7 @@
 #include "firmware/app/command_handler.hpp"
 
+#include "firmware/core/endian.hpp"
+
 namespace swarmsat::app {
 
 comms::TelemetrySnapshot CommandHandler::snapshot(uint64_t now_us) const {
@@ -64,6 +66,18 @@ void CommandHandler::act(const comms::CommandFrame& f, uint64_t now_us, comms::A
         data_len = comms::kTelemetrySnapshotSize;
       else
         result = AckResult::refused;
+      break;
+    }
+
+    case HandlerKind::downlink_start: {
+      const Result<uint32_t> newest =
+          plant_.start_downlink(comms::decode_downlink_request(f.args), f.sequence, now_us);
+      if (!newest.ok()) {
+        result = AckResult::refused;  // no log, or not from this mode
+        break;
+      }
+      store_be32(data, newest.value());  // the ground's target for "everything"
+      data_len = 4;
       break;
     }
 

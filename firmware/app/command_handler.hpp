@@ -14,6 +14,7 @@
 #include "firmware/comms/command_auth.hpp"
 #include "firmware/comms/command_frame.hpp"
 #include "firmware/comms/command_table.hpp"
+#include "firmware/comms/downlink_frame.hpp"
 #include "firmware/comms/telemetry_snapshot.hpp"
 #include "firmware/tasks/beacon_task.hpp"
 #include "hal/storage.hpp"
@@ -34,6 +35,12 @@ class CommandPlant : public ModeControl {
   // not return on a board; on the simulator bus it returns and the simulator
   // restarts the node.
   virtual void commanded_reset() = 0;
+  // downlink_start: enter downlink mode and stream `req` as session
+  // `session` (the command's sequence). Returns the log's newest sequence
+  // number (0 when empty), or an error when there is no log, the mode table
+  // forbids downlink from here, or the battery policy refuses it.
+  virtual Result<uint32_t> start_downlink(const comms::DownlinkRequest& req, uint32_t session,
+                                          uint64_t now_us) = 0;
 
  protected:
   ~CommandPlant() = default;

@@ -25,6 +25,7 @@ const char* to_string(ModeReason r) {
     case ModeReason::ground_command: return "ground_command";
     case ModeReason::safe_dwell_elapsed: return "safe_dwell_elapsed";
     case ModeReason::downlink_done: return "downlink_done";
+    case ModeReason::downlink_timeout: return "downlink_timeout";
   }
   return "unknown";
 }

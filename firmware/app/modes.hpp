@@ -18,7 +18,8 @@ enum class ModeReason : uint8_t {
   battery_recovered,
   ground_command,
   safe_dwell_elapsed,  // safe mode left by itself after its dwell
-  downlink_done,
+  downlink_done,       // the session's range is on the ground (or was empty)
+  downlink_timeout,    // no ack for too long, or the session's time ran out
 };
 
 const char* to_string(Mode m);

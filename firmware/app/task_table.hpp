@@ -15,6 +15,7 @@ enum TaskIndex : uint8_t {
   kTaskPower,
   kTaskDosimeter,
   kTaskLog,
+  kTaskDownlink,
   kTaskCount
 };
 
@@ -23,7 +24,8 @@ enum TaskIndex : uint8_t {
 // are taken in that order; the dosimeter after the beacon, which then sends
 // the reading finished before it.
 // The log last: it records what the others measured in the same instant.
-inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60, 40};
+// The downlink below the beacon, whose reply hands it the radio.
+inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60, 40, 90};
 
 // Periods in milliseconds; a value of 1 means "the configured period"
 // (health_period_ms, heartbeat_period_s, beacon_period_s, battery_sample_s,
@@ -32,15 +34,18 @@ inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60
 // The power task runs in every mode (it is what leaves low power). The
 // dosimeter keeps its 30 s everywhere, low power included: one reading costs
 // about 150 ms of an ADC drawing well under a milliamp, and V-R3x read its
-// dosimeter every 30 s; its data are the mission's.
+// dosimeter every 30 s; its data are the mission's. The downlink task runs
+// only in downlink mode: a 1 s tick to start bursts and watch its session,
+// the rest on the radio's events. The beacon task keeps its grid there but
+// sends nothing (the downlink has the radio).
 inline constexpr uint32_t kConfigured = 1;
 inline constexpr uint32_t kTaskPeriodMs[kModeCount][kTaskCount] = {
-    //               health       mode  heartbeat    beacon       power        dosimeter    log
-    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured, kConfigured},
-    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured},
-    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured, kConfigured},
-    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured},
-    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured},
+    //               health       mode  heartbeat    beacon       power        dosimeter    log          downlink
+    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured, kConfigured, 0},
+    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0},
+    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured, kConfigured, 0},
+    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 1000},
+    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0},
 };
 
 }  // namespace swarmsat::app

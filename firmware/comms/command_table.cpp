@@ -1,5 +1,7 @@
 #include "firmware/comms/command_table.hpp"
 
+#include "firmware/comms/downlink_frame.hpp"
+
 namespace swarmsat::comms {
 
 SetParameterArgs decode_set_parameter(const uint8_t args[5]) {
@@ -47,6 +49,9 @@ ArgCheck validate_command(uint8_t command_id, const uint8_t* args, size_t arg_le
     }
     case HandlerKind::telemetry_snapshot:
       if (arg_len == 1 && args[0] > kSnapshotSelectorMax) return ArgCheck::out_of_bounds;
+      break;
+    case HandlerKind::downlink_start:
+      if (!downlink_request_valid(decode_downlink_request(args))) return ArgCheck::out_of_bounds;
       break;
     case HandlerKind::ping:
     case HandlerKind::reboot_arm:

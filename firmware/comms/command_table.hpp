@@ -17,6 +17,7 @@ enum class CommandId : uint8_t {
   telemetry_snapshot = 0x05,
   reboot_arm = 0x06,
   reboot_confirm = 0x07,
+  downlink_start = 0x08,
 };
 
 enum class HandlerKind : uint8_t {
@@ -27,6 +28,7 @@ enum class HandlerKind : uint8_t {
   telemetry_snapshot,
   reboot_arm,
   reboot_confirm,
+  downlink_start,
 };
 
 enum class ArgRule : uint8_t { exact, at_most };
@@ -48,6 +50,8 @@ inline constexpr CommandSpec kCommandTable[] = {
      HandlerKind::telemetry_snapshot},
     {"reboot_arm", CommandId::reboot_arm, 0, ArgRule::exact, HandlerKind::reboot_arm},
     {"reboot_confirm", CommandId::reboot_confirm, 0, ArgRule::exact, HandlerKind::reboot_confirm},
+    // comms::DownlinkRequest (firmware/comms/downlink_frame.hpp).
+    {"downlink_start", CommandId::downlink_start, 18, ArgRule::exact, HandlerKind::downlink_start},
 };
 inline constexpr size_t kCommandCount = sizeof(kCommandTable) / sizeof(kCommandTable[0]);
 

@@ -101,6 +101,11 @@ void BeaconTask::start_beacon(uint64_t now_us) {
       return;  // tried again next period; counted in the beacon's error nibble
     }
     radio_ready_ = true;
+  } else if (!(radio_.config() == drivers::sx1276_beacon_config()) &&
+             radio_.configure(drivers::sx1276_beacon_config()) != Status::ok) {
+    ++stats_.radio_failures;  // the downlink's setting could not be undone
+    radio_ready_ = false;
+    return;
   }
   uint8_t packet[comms::kBeaconSize];
   if (comms::encode_beacon(build(now_us), packet) != Status::ok) {
@@ -185,13 +190,18 @@ void BeaconTask::finish_reply(const core::RunContext& ctx) {
     report("reply_failed", ctx.now_us, static_cast<uint32_t>(s));
   }
   sink_->on_reply_done(s == Status::ok, ctx.now_us);
+  if (modes_.mode() == app::Mode::downlink) {
+    end_window();  // the command started a downlink session: its radio now
+    return;
+  }
   listen_until_window_end(ctx.now_us, true);
 }
 
 void BeaconTask::run(const core::RunContext& ctx) {
   switch (state_) {
     case State::idle:
-      if (ctx.reason == core::Wake::periodic && modes_.mode() != app::Mode::deploy)
+      if (ctx.reason == core::Wake::periodic && modes_.mode() != app::Mode::deploy &&
+          modes_.mode() != app::Mode::downlink)
         start_beacon(ctx.now_us);
       return;
 

@@ -4,7 +4,9 @@
 // RX stops, the reply goes out, and RX resumes until the window's end, which
 // a reply never moves. The task never blocks: it starts a transmission or
 // reception, returns, and is woken by the radio's DIO0 (TxDone, RxDone) or by
-// its timeout. Quiet in deploy mode.
+// its timeout. Quiet in deploy mode, and in downlink mode, where the downlink
+// task has the radio (the reply to the command that started the session ends
+// the window at once, handing the radio over).
 //
 //   idle --period--> transmitting --TxDone--> listening --window end--> idle
 //                                              |     ^
@@ -77,6 +79,9 @@ class BeaconTask final : public core::Task {
   // 'C' alternate otherwise).
   void set_dosimeter(const DosimeterTask* d) { dosimeter_ = d; }
   const BeaconStats& stats() const { return stats_; }
+  // Not using the radio (no beacon, window or reply in progress): the
+  // downlink task may take it.
+  bool radio_idle() const { return state_ == State::idle; }
   // The beacon as it would be sent now (pure: for tests and the ground).
   comms::Beacon build(uint64_t now_us) const;
 

@@ -29,7 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     FUZZ_CHECK(static_cast<uint8_t>(r.reset_cause) <= static_cast<uint8_t>(hal::ResetCause::lockup));
     FUZZ_CHECK(static_cast<uint8_t>(r.last_mode) < kModeCount);
-    FUZZ_CHECK(static_cast<uint8_t>(r.last_reason) <= static_cast<uint8_t>(ModeReason::downlink_done));
+    FUZZ_CHECK(static_cast<uint8_t>(r.last_reason) <= static_cast<uint8_t>(ModeReason::downlink_timeout));
     uint8_t out[kBootRecordSize];
     encode_boot_record(r, seq, out);
     FUZZ_CHECK(std::memcmp(out, in.get(), kBootRecordSize) == 0);

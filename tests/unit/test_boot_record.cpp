@@ -101,7 +101,7 @@ TEST(BootRecordCodec, GoldenVectorOfTheDefaultRecord) {
 TEST(BootRecordCodec, RoundTripsEveryFieldValue) {
   for (uint8_t c = 0; c <= static_cast<uint8_t>(hal::ResetCause::lockup); ++c)
     for (uint8_t m = 0; m < swarmsat::app::kModeCount; ++m)
-      for (uint8_t w = 0; w <= static_cast<uint8_t>(ModeReason::downlink_done); ++w)
+      for (uint8_t w = 0; w <= static_cast<uint8_t>(ModeReason::downlink_timeout); ++w)
         for (bool clean : {false, true}) {
           const BootRecord r = make(0xFFFFFFF0u + c, static_cast<hal::ResetCause>(c),
                                     static_cast<Mode>(m), static_cast<ModeReason>(w), clean);
@@ -145,17 +145,17 @@ TEST(BootRecordCodec, RejectsOutOfRangeFieldsWithAValidCrc) {
   // Highest valid values pass...
   EXPECT_TRUE(decode_boot_record(patched(good, 5, 6).data(), r, seq));  // lockup
   EXPECT_TRUE(decode_boot_record(patched(good, 6, 4).data(), r, seq));  // safe
-  EXPECT_TRUE(decode_boot_record(patched(good, 7, 9).data(), r, seq));  // downlink_done
-  EXPECT_TRUE(decode_boot_record(patched(good, 7, 0x89).data(), r, seq));
+  EXPECT_TRUE(decode_boot_record(patched(good, 7, 10).data(), r, seq));  // downlink_timeout
+  EXPECT_TRUE(decode_boot_record(patched(good, 7, 0x8A).data(), r, seq));
   EXPECT_TRUE(r.clean_shutdown);
-  EXPECT_EQ(r.last_reason, ModeReason::downlink_done);
+  EXPECT_EQ(r.last_reason, ModeReason::downlink_timeout);
   // ...one past them does not.
   EXPECT_FALSE(decode_boot_record(patched(good, 5, 7).data(), r, seq));
   EXPECT_FALSE(decode_boot_record(patched(good, 5, 0xFF).data(), r, seq));
   EXPECT_FALSE(decode_boot_record(patched(good, 6, 5).data(), r, seq));
   EXPECT_FALSE(decode_boot_record(patched(good, 6, 0xFF).data(), r, seq));
-  EXPECT_FALSE(decode_boot_record(patched(good, 7, 10).data(), r, seq));
-  EXPECT_FALSE(decode_boot_record(patched(good, 7, 0x8A).data(), r, seq));
+  EXPECT_FALSE(decode_boot_record(patched(good, 7, 11).data(), r, seq));
+  EXPECT_FALSE(decode_boot_record(patched(good, 7, 0x8B).data(), r, seq));
   EXPECT_FALSE(decode_boot_record(patched(good, 7, 0x7F).data(), r, seq));
 }
 

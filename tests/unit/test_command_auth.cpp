@@ -259,7 +259,9 @@ TEST(CommandAuth, EveryCommandInTheTableCanBeAccepted) {
                         {0x00, 0x00, 0x01, 0x93, 0x00, 0x00, 0x00, 0x00},  // ~2024-11
                         {2},
                         {},
-                        {}};
+                        {},
+                        // downlink_start: every type, every sequence and time
+                        {0xFF, 0xFE, 0, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF, 0, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF}};
   static_assert(sizeof(args) / sizeof(args[0]) == kCommandCount);
   for (size_t i = 0; i < kCommandCount; ++i) {
     const Bytes f = sign(static_cast<uint8_t>(kCommandTable[i].id), seq, args[i]);

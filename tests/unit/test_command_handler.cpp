@@ -115,8 +115,21 @@ class FakePlant final : public CommandPlant {
     s.cpu_permille = 9;
   }
   void commanded_reset() override { ++resets; }
+  Result<uint32_t> start_downlink(const swarmsat::comms::DownlinkRequest& req, uint32_t session,
+                                  uint64_t) override {
+    ++downlink_starts;
+    last_request = req;
+    last_session = session;
+    if (request_mode(Mode::downlink, ModeReason::ground_command) != Status::ok)
+      return Status::invalid_argument;
+    return newest_seq;
+  }
 
   Mode mode_ = Mode::nominal;
+  uint32_t downlink_starts = 0;
+  swarmsat::comms::DownlinkRequest last_request{};
+  uint32_t last_session = 0;
+  uint32_t newest_seq = 4321;
   ModeReason reason_ = ModeReason::boot;
   uint32_t beacon_period_s = 30;
   uint32_t window_length_s = 10;
@@ -184,6 +197,43 @@ TEST(CommandHandler, SetModeIntoAndOutOfLowPowerAndRefusedTransitions) {
   // The current mode again: nothing to do, executed.
   expect_reply(r.send(sign(CommandId::set_mode, 4, mode_arg(Mode::nominal)), kS),
                CommandId::set_mode, 4, AckResult::executed);
+}
+
+TEST(CommandHandler, DownlinkStartPassesTheRequestAndRepliesWithTheNewestSequence) {
+  Rig r;
+  swarmsat::comms::DownlinkRequest req;
+  req.types = 0x0030;  // dosimeter and power samples
+  req.seq_first = 100;
+  req.seq_last = 900;
+  req.t_first_s = 5;
+  req.t_last_s = 86400;
+  Bytes args(swarmsat::comms::kDownlinkRequestSize);
+  swarmsat::comms::encode_downlink_request(req, args.data());
+  auto rep = r.send(sign(CommandId::downlink_start, 9, args), kS);
+  expect_reply(rep, CommandId::downlink_start, 9, AckResult::executed, 4);
+  const uint8_t* d = rep.value().data;
+  EXPECT_EQ((uint32_t(d[0]) << 24) | (uint32_t(d[1]) << 16) | (uint32_t(d[2]) << 8) | d[3], 4321u);
+  EXPECT_EQ(r.plant.last_session, 9u);  // the session is the command's sequence
+  EXPECT_EQ(r.plant.last_request.types, 0x0030);
+  EXPECT_EQ(r.plant.last_request.seq_first, 100u);
+  EXPECT_EQ(r.plant.last_request.seq_last, 900u);
+  EXPECT_EQ(r.plant.last_request.t_first_s, 5u);
+  EXPECT_EQ(r.plant.last_request.t_last_s, 86400u);
+  EXPECT_EQ(r.plant.mode_, Mode::downlink);
+  // From low power the plant refuses: accepted (sequence used), refused, no data.
+  r.plant.mode_ = Mode::low_power;
+  expect_reply(r.send(sign(CommandId::downlink_start, 10, args), kS), CommandId::downlink_start, 10,
+               AckResult::refused);
+  // Malformed ranges never reach the plant: out of bounds, no reply.
+  for (auto bad : {swarmsat::comms::DownlinkRequest{0, 0, 10, 0, 10},       // no type
+                   swarmsat::comms::DownlinkRequest{0x0003, 0, 10, 0, 10},  // bit 0
+                   swarmsat::comms::DownlinkRequest{0x0010, 11, 10, 0, 10},
+                   swarmsat::comms::DownlinkRequest{0x0010, 0, 10, 11, 10}}) {
+    swarmsat::comms::encode_downlink_request(bad, args.data());
+    EXPECT_FALSE(r.send(sign(CommandId::downlink_start, 20, args), kS).ok());
+  }
+  EXPECT_EQ(r.plant.downlink_starts, 2u);
+  EXPECT_EQ(r.h.authenticator().rejections().of(swarmsat::comms::Reject::out_of_bounds), 4u);
 }
 
 TEST(CommandHandler, SetParameterPassesTheCheckedValue) {

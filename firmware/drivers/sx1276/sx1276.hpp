@@ -49,11 +49,24 @@ struct Sx1276Config {
   // Added to ToA for the TX timeout (the caller's wait): a missing TxDone
   // is declared after ToA + max(tx_margin_us, ToA / 8).
   uint32_t tx_margin_us = 10000;
+
+  friend constexpr bool operator==(const Sx1276Config&, const Sx1276Config&) = default;
 };
 
 // The beacon configuration of DESIGN.md §7 (V-R3x): 915.6 MHz, SF7, BW 500
 // kHz, CR 4/8, preamble 8, CRC on, +20 dBm on PA_BOOST.
 constexpr Sx1276Config sx1276_beacon_config() { return Sx1276Config{}; }
+
+// The bulk downlink's high-rate setting (docs/formats/downlink.md): the
+// beacon's carrier, SF and bandwidth with CR 4/5, 21.9 kb/s raw. A ground
+// receiver set up for the beacon hears it unchanged (the explicit header
+// carries the coding rate). V-R3x reached 37.5 kb/s with SF6, which needs
+// implicit-header mode (not supported by this driver yet).
+constexpr Sx1276Config sx1276_downlink_config() {
+  Sx1276Config c{};
+  c.coding_rate = 1;
+  return c;
+}
 
 struct Sx1276Counters {
   uint32_t spi_errors = 0;          // a transfer returned an error
