@@ -5,6 +5,7 @@
 #include "bsp_samd51/fault.hpp"
 #include "bsp_samd51/regs/mmio.hpp"
 #include "bsp_samd51/regs/nvic.hpp"
+#include "bsp_samd51/regs/qspi.hpp"
 
 // NOLINTBEGIN(bugprone-reserved-identifier): names the linker script defines
 extern "C" {
@@ -99,7 +100,10 @@ PyCubedBoard::PyCubedBoard()
       radio_spi_(reg<regs::Sercom>(pycubed::kSpiSercom.base), reg<regs::Port>(regs::kPort.base),
                  pycubed::kSpiPins, clocks_.peripheral_hz),
       uhf_(radio_spi_, reg<regs::Port>(regs::kPort.base), eic_, pycubed::kRadio1Wiring, kEventUhfDio0, delay_on(timebase_)),
-      uhf_pins_{uhf_.spi(), uhf_.reset(), uhf_.dio0()} {
+      uhf_pins_{uhf_.spi(), uhf_.reset(), uhf_.dio0()},
+      log_flash_(reg<regs::Qspi>(pycubed::kLogFlashQspi.base), reg<regs::Port>(regs::kPort.base),
+                 pycubed::kLogFlashWiring, clocks_.cpu_hz, delay_on(timebase_)),
+      gps_enable_(reg<regs::Port>(regs::kPort.base), pycubed::kGpsEnable, delay_on(timebase_)) {
   g_board = this;
   start_drivers();
 }
@@ -140,8 +144,10 @@ void PyCubedBoard::start_drivers() {
                       ? solar_.init(reg<regs::Port>(regs::kPort.base), pycubed::kChargeCurrent)
                       : status_.adc;
 
+  start_gps_enable();
   start_radio_bus();
   start_i2c_bus();
+  start_log_flash();
 
   // Command sequence store: refused (no commands, App counts storage_error)
   // unless its region is exactly the two blocks SequenceStore uses.
@@ -191,6 +197,26 @@ void PyCubedBoard::start_i2c_bus() {
   if (status_.i2c == hal::Status::ok) status_.i2c = i2c_.init(pycubed::kI2cSpeed, pycubed::kI2cRiseNs);
 }
 
+// The flight log's W25Q80DV on the QSPI (PA08-PA11, PB10, PB11, mux H), in
+// SPI mode from the CPU clock: APBC for the registers, AHB for the
+// peripheral's clock (both on after reset, set again in case a bootloader
+// gated them). The App gets the flash only if the probe found one.
+void PyCubedBoard::start_log_flash() {
+  regs::Mclk& mclk = reg<regs::Mclk>(regs::kMclkBase);
+  static_assert(pycubed::kLogFlashQspi.apbc_bit == 13 && pycubed::kLogFlashQspi.ahb_bit == 13);
+  mclk.APBCMASK = mclk.APBCMASK | regs::mclk::kApbcQspi;
+  mclk.AHBMASK = mclk.AHBMASK | regs::mclk::kAhbQspi;
+  status_.log_flash = status_.timebase == hal::Status::ok ? log_flash_.start() : status_.timebase;
+}
+
+// EN_GPS (PB01, high = GPS powered): low and driven from the first
+// microseconds of the boot, so the receiver does not draw its ~25 mA while
+// the pin floats; the App sets it per mode.
+void PyCubedBoard::start_gps_enable() {
+  gps_enable_.write(false);  // the level first: the pin never drives high
+  status_.gps_enable = gps_enable_.configure(hal::PinMode::output, hal::Edge::none);
+}
+
 app::Board PyCubedBoard::board() {
   return app::Board{
       .clock = timebase_,
@@ -212,6 +238,10 @@ app::Board PyCubedBoard::board() {
       // The dosimeter as soon as its bus runs: a missing or silent chip then
       // shows in the dosimeter task's errors, not as an absent task.
       .dosimeter = status_.i2c == hal::Status::ok ? &dosimeter_ : nullptr,
+      // The log flash only when its probe answered: no flash, no flight log
+      // (status().log_flash says why).
+      .log_flash = status_.log_flash == hal::Status::ok ? log_flash_.device() : nullptr,
+      .gps_enable = status_.gps_enable == hal::Status::ok ? &gps_enable_ : nullptr,
   };
 }
 

@@ -25,7 +25,9 @@
 #include "bsp_samd51/drivers/adc_channel.hpp"
 #include "bsp_samd51/drivers/clock_init.hpp"
 #include "bsp_samd51/drivers/eic.hpp"
+#include "bsp_samd51/drivers/log_flash.hpp"
 #include "bsp_samd51/drivers/nvm_storage.hpp"
+#include "bsp_samd51/drivers/port_gpio.hpp"
 #include "bsp_samd51/drivers/reset_cause.hpp"
 #include "bsp_samd51/drivers/rtc_sleep.hpp"
 #include "bsp_samd51/drivers/sercom_i2c.hpp"
@@ -58,6 +60,8 @@ struct BoardStatus {
   hal::Status radio_bus = hal::Status::not_supported;  // SERCOM2 SPI, chip selects parked
   hal::Status uhf = hal::Status::not_supported;        // power, CS (the chip is the App's)
   hal::Status command_store = hal::Status::not_supported;  // its region is two erase blocks
+  hal::Status log_flash = hal::Status::not_supported;  // QSPI up and the NOR flash answered its probe
+  hal::Status gps_enable = hal::Status::not_supported;  // EN_GPS driven low (GPS off until a mode wants it)
   SupplyInfo supply{};
 };
 
@@ -82,6 +86,8 @@ class PyCubedBoard {
   void start_drivers();
   void start_radio_bus();
   void start_i2c_bus();
+  void start_log_flash();
+  void start_gps_enable();
 
   ResetCauseReader reset_;  // first: RCAUSE and the fault record before anything runs
   ClockResult clocks_;      // second: the clocks every later member depends on
@@ -101,6 +107,8 @@ class PyCubedBoard {
   SercomSpiBus radio_spi_;
   UhfRadio uhf_;
   app::UhfRadioPins uhf_pins_;
+  LogFlash log_flash_;
+  PortGpio gps_enable_;
 };
 
 // For interrupt handlers in other files (EIC lines, UART receivers): raises

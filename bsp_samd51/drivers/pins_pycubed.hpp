@@ -6,12 +6,15 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "bsp_samd51/drivers/log_flash.hpp"
 #include "bsp_samd51/drivers/port_gpio.hpp"
+#include "bsp_samd51/drivers/qspi_spi.hpp"
 #include "bsp_samd51/drivers/sercom_i2c.hpp"
 #include "bsp_samd51/drivers/sercom_spi.hpp"
 #include "bsp_samd51/drivers/sercom_usart.hpp"
 #include "bsp_samd51/drivers/uhf_radio.hpp"
 #include "bsp_samd51/regs/adc.hpp"
+#include "bsp_samd51/regs/qspi.hpp"
 #include "bsp_samd51/regs/sercom.hpp"
 
 namespace swarmsat::bsp::pycubed {
@@ -65,6 +68,22 @@ inline constexpr size_t kSpiChipSelectCount = sizeof(kSpiChipSelects) / sizeof(k
 // shared bus, powered through EN_RF, DIO0 on EXTINT5.
 inline constexpr UhfRadioWiring kRadio1Wiring{kRadio1Cs,   kRadio1Reset, kRadio1Dio0, kRadio1Dio0Extint,
                                               kRadio1Spi,  kEnableRf,    kEnableRfOn, kRfPowerUpUs};
+
+// --- Flight-log flash: a W25Q80DV (1 MiB, 4 KiB sectors, 256 B pages, JEDEC
+// EF 40 14) on the QSPI pins (v04/v05; CircuitPython keeps its filesystem
+// there): PA08 DATA0 (MOSI), PA09 DATA1 (MISO), PA10 DATA2 (/WP), PA11 DATA3
+// (/HOLD), PB10 SCK, PB11 CS, all QSPI on mux H. The board runs the QSPI in
+// single-bit SPI mode with its own CS; /WP and /HOLD are held high as PORT
+// outputs (qspi_spi.hpp). Whether the board has pull-ups on them, and whether
+// CircuitPython left the QE bit set, is UNVERIFIED; neither matters here.
+inline constexpr regs::QspiInstance kLogFlashQspi = regs::kQspi;
+inline constexpr QspiPins kLogFlashPins{pa(8), pa(9), pb(10), pb(11), PortFunction::h, pa(10), pa(11)};
+// SPI mode 0. 20 MHz: BAUD 5 from the 120 MHz CPU clock (16 MHz, BAUD 2, if
+// the CPU stays at 48 MHz); the part reads with 03h up to 50 MHz, so even a
+// divider one off (SCK = f / BAUD) would stay far below it.
+inline constexpr SpiConfig kLogFlashSpi{SpiMode::mode0, 20000000};
+inline constexpr uint32_t kLogFlashJedecId = 0xEF4014;  // Winbond, W25Q..DV, 2^20 bytes
+inline constexpr LogFlashWiring kLogFlashWiring{kLogFlashPins, kLogFlashSpi, kLogFlashJedecId};
 
 // --- I2C: SERCOM4, PB12 SDA = PAD0, PB13 SCL = PAD1, mux C (v02/v04/v05).
 // Devices: BMX160 0x68, BQ25883 charger 0x6B, ADM1176 power monitor 0x4A.

@@ -21,6 +21,8 @@ constexpr bool operator==(PinId a, PinId b) { return a.group == b.group && a.pin
 constexpr bool pin_valid(PinId p) { return p.group < regs::kPortGroups && p.pin < 32; }
 constexpr PinId pa(uint8_t pin) { return PinId{0, pin}; }
 constexpr PinId pb(uint8_t pin) { return PinId{1, pin}; }
+// A pin that is not wired: pin_valid() is false for it.
+inline constexpr PinId kNoPin{0xFF, 0xFF};
 
 // Peripheral function letters of the pin mux (hardware-facts §6.3).
 enum class PortFunction : uint8_t { a = 0, b, c, d, e, f, g, h, i, j, k, l, m, n };

@@ -132,15 +132,24 @@ hal::Status SercomSpiDevice::poll(const uint8_t* tx, uint8_t* rx, size_t len, si
                                   uint32_t timeout_us) {
   if (rx == nullptr || index >= len) return hal::Status::invalid_argument;
   if (const hal::Status s = bus_.select(config_); s != hal::Status::ok) return s;
+  return spi_poll_bounded(*this, bus_.clock_hz(), delay_, tx, rx, len, index, mask, value, interval_us,
+                          timeout_us);
+}
+
+hal::Status spi_poll_bounded(hal::SpiDevice& dev, uint32_t clock_hz, const DelayUs& delay, const uint8_t* tx,
+                             uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
+                             uint32_t interval_us, uint32_t timeout_us) {
+  if (rx == nullptr || index >= len) return hal::Status::invalid_argument;
+  if (clock_hz == 0) return hal::Status::io_error;
   const uint32_t interval = interval_us == 0 ? 1 : interval_us;
-  const uint64_t transfer_us = (8ull * len * 1000000ull + bus_.clock_hz() - 1) / bus_.clock_hz();
+  const uint64_t transfer_us = (8ull * len * 1000000ull + clock_hz - 1) / clock_hz;
   uint64_t spent_us = 0;
   for (;;) {  // each turn spends at least 1 us of the budget, so it ends
-    if (const hal::Status s = transfer(tx, rx, len); s != hal::Status::ok) return s;
+    if (const hal::Status s = dev.transfer(tx, rx, len); s != hal::Status::ok) return s;
     spent_us += transfer_us;
     if ((rx[index] & mask) == value) return hal::Status::ok;
     if (spent_us + interval > timeout_us) return hal::Status::timeout;
-    delay_(interval);
+    delay(interval);
     spent_us += interval;
   }
 }

@@ -51,6 +51,16 @@ constexpr uint32_t spi_sck_hz(uint32_t ref_hz, uint8_t baud) {
   return ref_hz / (2u * (static_cast<uint32_t>(baud) + 1u));
 }
 
+// hal::SpiDevice::poll on a board: repeats dev.transfer(tx, rx, len) until
+// (rx[index] & mask) == value, pausing interval_us (0 counts as 1) between
+// tries through `delay`. Bounded by timeout_us counting both the pauses and
+// each transfer's own clock time at clock_hz, so every turn spends at least
+// 1 us of the budget and the loop ends. invalid_argument for a null rx or an
+// index outside the transaction; a transfer's error ends it at once.
+hal::Status spi_poll_bounded(hal::SpiDevice& dev, uint32_t clock_hz, const DelayUs& delay, const uint8_t* tx,
+                             uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
+                             uint32_t interval_us, uint32_t timeout_us);
+
 class SercomSpiBus {
  public:
   // ref_hz: the GCLK_SERCOMx_CORE frequency the board feeds this SERCOM.

@@ -25,9 +25,6 @@
 
 namespace swarmsat::bsp {
 
-// A pin that is not wired: pin_valid() is false for it.
-inline constexpr PinId kNoPin{0xFF, 0xFF};
-
 struct UhfRadioWiring {
   PinId cs;
   PinId reset;

@@ -38,6 +38,8 @@ inline constexpr uint32_t kApbaWdt = 1u << 8;
 inline constexpr uint32_t kApbaTc0 = 1u << 14;
 inline constexpr uint32_t kApbaTc1 = 1u << 15;
 inline constexpr uint32_t kApbbNvmctrl = 1u << 2;
+inline constexpr uint32_t kApbcQspi = 1u << 13;
+inline constexpr uint32_t kAhbQspi = 1u << 13;     // AHBMASK (reset 0x00FFFFFF: on)
 }  // namespace mclk
 
 }  // namespace swarmsat::bsp::regs
