@@ -5,15 +5,6 @@ namespace {
 
 namespace q = regs::qspi;
 
-// Drives a plain PORT pin high before making it an output (no low glitch).
-void drive_high(regs::Port& port, PinId p) {
-  regs::PortGroup& g = port.GROUP[p.group];
-  const uint32_t m = 1u << p.pin;
-  g.OUTSET = m;
-  g.PINCFG[p.pin] = regs::port::kPincfgInen;  // plain PORT pin, input buffer on
-  g.DIRSET = m;
-}
-
 bool optional_pin_ok(PinId p) { return p == kNoPin || pin_valid(p); }
 
 }  // namespace
@@ -47,9 +38,13 @@ hal::Status QspiSpi::init(const SpiConfig& config) {
   const uint32_t byte_us = (8u * 1000000u + sck_hz_ - 1) / sck_hz_;
   byte_polls_ = polls_for_us(4 * byte_us + 10);
 
-  if (pin_valid(pins_.wp)) drive_high(port_, pins_.wp);
-  if (pin_valid(pins_.hold)) drive_high(port_, pins_.hold);
-  drive_high(port_, pins_.cs);  // until the peripheral owns it
+  // /WP, /HOLD and CS high (CS until the peripheral owns it), each high
+  // before it is driven, one OUTSET/DIRSET per group.
+  PinId high[3] = {pins_.cs};
+  size_t n = 1;
+  if (pin_valid(pins_.wp)) high[n++] = pins_.wp;
+  if (pin_valid(pins_.hold)) high[n++] = pins_.hold;
+  if (const hal::Status s = park_chip_selects(port_, high, n); s != hal::Status::ok) return s;
   initialized_ = true;
 
   if (const hal::Status s = configure(); s != hal::Status::ok) return s;
