@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "bsp_samd51/drivers/eic.hpp"
+#include "bsp_samd51/drivers/pins_pycubed.hpp"
 #include "bsp_samd51/drivers/port_gpio.hpp"
 #include "tests/bsp_samd51/io_sim.hpp"
 
@@ -98,6 +99,34 @@ TEST(PortGpio, EdgeRoutesThePinToItsEicLine) {
   EXPECT_EQ(b.PINCFG[5], port::kPincfgInen);
   EXPECT_EQ(eic_regs.get().CONFIG[0], 0u);
   EXPECT_EQ(eic_regs.get().INTENCLR, 1u << 5);
+}
+
+// EN_GPS as the flight board starts it (board.cpp start_gps_enable: write
+// low, then output) and as the App then drives it (app.cpp: configure output,
+// write low at boot; high in nominal/downlink): PB01, never high until the
+// App asks for it.
+TEST(PyCubedGpsEnable, Pb01IsDrivenLowFromBootAndFollowsTheApp) {
+  PortSim sim;
+  sim.set_input(pycubed::kGpsEnable, true);  // whatever the line floats to before
+  EXPECT_EQ(pycubed::kGpsEnable, pb(1));
+  PortGpio en(sim.port(), pycubed::kGpsEnable, DelayUs{});
+  en.write(false);
+  ASSERT_EQ(en.configure(hal::PinMode::output, hal::Edge::none), hal::Status::ok);
+  sim.step();
+  EXPECT_TRUE(sim.driven_low(pycubed::kGpsEnable));
+  EXPECT_EQ(sim.low_pulses(pycubed::kGpsEnable), 1u);
+  EXPECT_EQ(sim.port().GROUP[1].PINCFG[1] & port::kPincfgPmuxen, 0);
+
+  // The App's boot: output again, low. Still low, no pulse high in between.
+  ASSERT_EQ(en.configure(hal::PinMode::output, hal::Edge::none), hal::Status::ok);
+  en.write(false);
+  sim.step();
+  EXPECT_TRUE(sim.driven_low(pycubed::kGpsEnable));
+  EXPECT_EQ(sim.low_pulses(pycubed::kGpsEnable), 1u);
+  // Nominal mode: on.
+  en.write(true);
+  sim.step();
+  EXPECT_TRUE(sim.level(pycubed::kGpsEnable));
 }
 
 TEST(PortPinMux, SetsTheRightNibbleAndPincfg) {

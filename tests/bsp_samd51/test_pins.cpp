@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "bsp_samd51/drivers/pins_pycubed.hpp"
+#include "bsp_samd51/regs/mclk.hpp"
 #include "tests/bsp_samd51/io_sim.hpp"
 
 namespace swarmsat::bsp {
@@ -84,13 +85,34 @@ TEST(PyCubedPins, NoPinHasTwoJobs) {
       pc::kRadio2Dio1,   pc::kRadio2Busy,    pc::kEnableRf,     pc::kI2cPins.sda, pc::kI2cPins.scl,
       pc::kGpsPins.tx,   pc::kGpsPins.rx,    pc::kGpsEnable,    pc::kBattery,     pc::kChargeCurrent,
       pc::kSpareAnalog,  pc::kChargerStatus, pc::kBurnRelayA,   pc::kBurn1,       pc::kBurn2,
-      pc::kWatchdogWdi,  pc::kNeoPixel,      pc::kVbusReset,    pc::kI2c2Pins.sda, pc::kI2c2Pins.scl};
+      pc::kWatchdogWdi,  pc::kNeoPixel,      pc::kVbusReset,    pc::kI2c2Pins.sda, pc::kI2c2Pins.scl,
+      pc::kLogFlashPins.mosi, pc::kLogFlashPins.miso, pc::kLogFlashPins.sck, pc::kLogFlashPins.cs,
+      pc::kLogFlashPins.wp, pc::kLogFlashPins.hold};
   for (size_t i = 0; i < pins.size(); ++i) {
     EXPECT_TRUE(pin_valid(pins[i])) << i;
     for (size_t j = i + 1; j < pins.size(); ++j) {
       EXPECT_FALSE(pins[i] == pins[j]) << "entries " << i << " and " << j;
     }
   }
+}
+
+TEST(PyCubedPins, LogFlashSitsOnTheQspiPinsOnMuxH) {
+  EXPECT_EQ(pc::kLogFlashQspi.base, 0x42003400u);
+  EXPECT_EQ(pc::kLogFlashQspi.irq, 134);
+  EXPECT_EQ(pc::kLogFlashQspi.apbc_bit, 13);
+  EXPECT_EQ(regs::mclk::kApbcQspi, 1u << 13);
+  EXPECT_EQ(regs::mclk::kAhbQspi, 1u << 13);
+  EXPECT_EQ(pc::kLogFlashPins.mosi, pa(8));   // DATA0
+  EXPECT_EQ(pc::kLogFlashPins.miso, pa(9));   // DATA1
+  EXPECT_EQ(pc::kLogFlashPins.wp, pa(10));    // DATA2
+  EXPECT_EQ(pc::kLogFlashPins.hold, pa(11));  // DATA3
+  EXPECT_EQ(pc::kLogFlashPins.sck, pb(10));
+  EXPECT_EQ(pc::kLogFlashPins.cs, pb(11));
+  EXPECT_EQ(pc::kLogFlashPins.function, PortFunction::h);
+  EXPECT_EQ(static_cast<int>(PortFunction::h), 7);
+  EXPECT_EQ(pc::kLogFlashJedecId, 0xEF4014u);
+  EXPECT_EQ(pc::kLogFlashWiring.expected_id, pc::kLogFlashJedecId);
+  EXPECT_EQ(pc::kLogFlashSpi.mode, SpiMode::mode0);
 }
 
 TEST(PyCubedPins, BatteryDividerAndAnalogInputs) {
