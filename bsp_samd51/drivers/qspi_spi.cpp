@@ -12,7 +12,8 @@ bool optional_pin_ok(PinId p) { return p == kNoPin || pin_valid(p); }
 uint32_t QspiSpi::ctrlb_for(uint32_t ahb_hz) {
   // MODE 0 = SPI, DATALEN 0 = 8 bits, DLYBCT 0, WDRBT: no shift before the
   // previous answer was read.
-  return q::kCtrlbWdrbt | q::ctrlb_csmode(q::kCsmodeLastxfer) | q::ctrlb_dlycs(qspi_dlycs_for(ahb_hz, kCsIdleNs));
+  return q::kCtrlbWdrbt | q::ctrlb_csmode(q::kCsmodeLastxfer) |
+         q::ctrlb_dlycs(qspi_dlycs_for(ahb_hz, kCsIdleNs));
 }
 
 uint32_t QspiSpi::baud_reg_for(SpiMode mode, uint8_t baud) {

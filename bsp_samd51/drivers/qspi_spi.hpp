@@ -33,13 +33,13 @@
 namespace swarmsat::bsp {
 
 struct QspiPins {
-  PinId mosi;  // QSPI_DATA0
-  PinId miso;  // QSPI_DATA1
-  PinId sck;   // QSPI_SCK
-  PinId cs;    // QSPI_CS
-  PortFunction function;   // H on the SAMD51 for all four
-  PinId wp = kNoPin;       // QSPI_DATA2 line: held high as a PORT output
-  PinId hold = kNoPin;     // QSPI_DATA3 line: held high as a PORT output
+  PinId mosi;             // QSPI_DATA0
+  PinId miso;             // QSPI_DATA1
+  PinId sck;              // QSPI_SCK
+  PinId cs;               // QSPI_CS
+  PortFunction function;  // H on the SAMD51 for all four
+  PinId wp = kNoPin;      // QSPI_DATA2 line: held high as a PORT output
+  PinId hold = kNoPin;    // QSPI_DATA3 line: held high as a PORT output
 };
 
 // SCK = f(CLK_QSPI_AHB) / (BAUD + 1), rounded so SCK never exceeds sck_hz.
@@ -52,7 +52,9 @@ constexpr bool qspi_baud_for(uint32_t ref_hz, uint32_t sck_hz, uint8_t& baud) {
   baud = static_cast<uint8_t>(div - 1);
   return true;
 }
-constexpr uint32_t qspi_sck_hz(uint32_t ref_hz, uint8_t baud) { return ref_hz / (static_cast<uint32_t>(baud) + 1u); }
+constexpr uint32_t qspi_sck_hz(uint32_t ref_hz, uint8_t baud) {
+  return ref_hz / (static_cast<uint32_t>(baud) + 1u);
+}
 
 // CTRLB.DLYCS for a minimum chip-select high time of `ns` at ref_hz, rounded
 // up, at most 255 cycles.
@@ -91,8 +93,8 @@ class QspiSpi final : public hal::SpiDevice {
   hal::Status init(const SpiConfig& config);
 
   hal::Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override;
-  hal::Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask,
-                   uint8_t value, uint32_t interval_us, uint32_t timeout_us) override;
+  hal::Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask, uint8_t value,
+                   uint32_t interval_us, uint32_t timeout_us) override;
 
   bool ready() const { return ready_; }
   uint32_t clock_hz() const { return sck_hz_; }

@@ -13,15 +13,15 @@
 namespace swarmsat::bsp::regs {
 
 struct Qspi {
-  volatile uint32_t CTRLA;       // 0x00 SWRST, ENABLE, LASTXFER
-  volatile uint32_t CTRLB;       // 0x04 MODE, LOOPEN, WDRBT, SMEMREG, CSMODE, DATALEN, DLYBCT, DLYCS
-  volatile uint32_t BAUD;        // 0x08 CPOL, CPHA, BAUD, DLYBS
-  volatile uint32_t RXDATA;      // 0x0C (read-only)
-  volatile uint32_t TXDATA;      // 0x10 (write-only)
-  volatile uint32_t INTENCLR;    // 0x14
-  volatile uint32_t INTENSET;    // 0x18
-  volatile uint32_t INTFLAG;     // 0x1C write 1 to clear
-  volatile uint32_t STATUS;      // 0x20 ENABLE, CSSTATUS (read-only)
+  volatile uint32_t CTRLA;     // 0x00 SWRST, ENABLE, LASTXFER
+  volatile uint32_t CTRLB;     // 0x04 MODE, LOOPEN, WDRBT, SMEMREG, CSMODE, DATALEN, DLYBCT, DLYCS
+  volatile uint32_t BAUD;      // 0x08 CPOL, CPHA, BAUD, DLYBS
+  volatile uint32_t RXDATA;    // 0x0C (read-only)
+  volatile uint32_t TXDATA;    // 0x10 (write-only)
+  volatile uint32_t INTENCLR;  // 0x14
+  volatile uint32_t INTENSET;  // 0x18
+  volatile uint32_t INTFLAG;   // 0x1C write 1 to clear
+  volatile uint32_t STATUS;    // 0x20 ENABLE, CSSTATUS (read-only)
   uint8_t reserved_24[0x0C];
   volatile uint32_t INSTRADDR;   // 0x30
   volatile uint32_t INSTRCTRL;   // 0x34
@@ -47,8 +47,8 @@ static_assert(offsetof(Qspi, SCRAMBKEY) == 0x44);
 struct QspiInstance {
   uintptr_t base;
   uint16_t irq;
-  uint8_t apbc_bit;  // MCLK.APBCMASK
-  uint8_t ahb_bit;   // MCLK.AHBMASK
+  uint8_t apbc_bit;      // MCLK.APBCMASK
+  uint8_t ahb_bit;       // MCLK.AHBMASK
   uintptr_t ahb_window;  // serial-memory mode only
 };
 inline constexpr QspiInstance kQspi{0x42003400, 134, 13, 13, 0x04000000};

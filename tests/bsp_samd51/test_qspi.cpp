@@ -99,7 +99,8 @@ class QspiSim {
       return;
     }
     const bool enabled = (r_.CTRLA & q::kCtrlaEnable) != 0;
-    test::hw_set(r_.STATUS, (enabled && !enable_stuck ? q::kStatusEnable : 0u) | (cs_low ? 0u : q::kStatusCsstatus));
+    test::hw_set(r_.STATUS,
+                 (enabled && !enable_stuck ? q::kStatusEnable : 0u) | (cs_low ? 0u : q::kStatusCsstatus));
     if (!enabled) {
       test::hw_set(r_.INTFLAG, 0u);
       return;
@@ -152,8 +153,8 @@ class W25q80 {
     sim.on_cs_rise = [this] { on_cs_rise(); };
   }
   uint8_t id[3] = {0xEF, 0x40, 0x14};
-  bool absent = false;      // nobody drives MISO: 0xFF
-  int busy_reads = 2;       // status reads that still show BUSY after an operation
+  bool absent = false;  // nobody drives MISO: 0xFF
+  int busy_reads = 2;   // status reads that still show BUSY after an operation
   uint8_t at(uint32_t a) const { return mem_[a]; }
   int programs = 0;
   int erases = 0;
@@ -232,7 +233,9 @@ class W25q80 {
 
 struct Rig {
   explicit Rig(uint32_t ahb_hz = k120MHz)
-      : sim(qspi.get(), port), delay(&port), spi(qspi.get(), port.port(), pc::kLogFlashPins, ahb_hz, delay.hook(), sim.hook()) {}
+      : sim(qspi.get(), port),
+        delay(&port),
+        spi(qspi.get(), port.port(), pc::kLogFlashPins, ahb_hz, delay.hook(), sim.hook()) {}
   RegBlock<regs::Qspi> qspi;
   PortSim port;
   QspiSim sim;
@@ -282,10 +285,10 @@ TEST(QspiSpi, InitSetsSpiModeLastxferChipSelectAndBaud) {
   const regs::PortGroup& b = r.port.port().GROUP[1];
   EXPECT_EQ(a.PMUX[4], 0x77);
   EXPECT_EQ(b.PMUX[5], 0x77);
-  EXPECT_EQ(a.PINCFG[8], regs::port::kPincfgPmuxen);                               // DATA0 out
-  EXPECT_EQ(a.PINCFG[9], regs::port::kPincfgPmuxen | regs::port::kPincfgInen);     // DATA1 in
-  EXPECT_EQ(b.PINCFG[10], regs::port::kPincfgPmuxen);                              // SCK
-  EXPECT_EQ(b.PINCFG[11], regs::port::kPincfgPmuxen);                              // CS
+  EXPECT_EQ(a.PINCFG[8], regs::port::kPincfgPmuxen);                            // DATA0 out
+  EXPECT_EQ(a.PINCFG[9], regs::port::kPincfgPmuxen | regs::port::kPincfgInen);  // DATA1 in
+  EXPECT_EQ(b.PINCFG[10], regs::port::kPincfgPmuxen);                           // SCK
+  EXPECT_EQ(b.PINCFG[11], regs::port::kPincfgPmuxen);                           // CS
   // DATA2/DATA3 stay PORT outputs, high: /WP and /HOLD inactive.
   r.port.step();
   for (const PinId p : {pc::kLogFlashPins.wp, pc::kLogFlashPins.hold}) {
@@ -350,7 +353,7 @@ TEST(QspiSpi, RxcThatNeverSetsTimesOutWithinItsBoundEndsTheFrameAndRecovers) {
   EXPECT_EQ(r.spi.transfer(buf, buf, 4), hal::Status::timeout);
   // 20 MHz: a character is 0.4 us, rounded to 1; one wait is 4 x 1 + 10 us.
   const uint64_t bound = polls_for_us(4 * 1 + 10);
-  EXPECT_GE(r.sim.polls - before, bound);  // it did wait its bound...
+  EXPECT_GE(r.sim.polls - before, bound);      // it did wait its bound...
   EXPECT_LE(r.sim.polls - before, bound + 2);  // ...and no longer
   EXPECT_EQ(r.spi.counters().timeouts, 1u);
   // The frame was ended: LASTXFER written after the stuck first character.
@@ -433,7 +436,11 @@ TEST(QspiSpi, PollRepeatsUntilTheStatusMatchesAndIsBounded) {
 // the QSPI from the 120 MHz CPU clock. app::Board::log_flash is
 // LogFlash::device() when start() is ok, else null.
 struct FlashRig {
-  FlashRig() : sim(qspi.get(), port), chip(sim), delay(&port), flash(qspi.get(), port.port(), pc::kLogFlashWiring, k120MHz, delay.hook(), sim.hook()) {}
+  FlashRig()
+      : sim(qspi.get(), port),
+        chip(sim),
+        delay(&port),
+        flash(qspi.get(), port.port(), pc::kLogFlashWiring, k120MHz, delay.hook(), sim.hook()) {}
   RegBlock<regs::Qspi> qspi;
   PortSim port;
   QspiSim sim;
@@ -467,7 +474,7 @@ TEST(LogFlash, BoardComposesTheFlashWhenTheProbeAnswers) {
   uint8_t data[300];
   for (size_t i = 0; i < sizeof(data); ++i) data[i] = static_cast<uint8_t>(i * 7 + 1);
   ASSERT_EQ(nor.program(0x10F0, data, sizeof(data)), hal::Status::ok);  // crosses 0x1100
-  EXPECT_EQ(r.chip.programs, 3);  // 16 + 256 + 28 bytes
+  EXPECT_EQ(r.chip.programs, 3);                                        // 16 + 256 + 28 bytes
   uint8_t back[300] = {};
   ASSERT_EQ(nor.read(0x10F0, back, sizeof(back)), hal::Status::ok);
   EXPECT_EQ(0, std::memcmp(back, data, sizeof(data)));
