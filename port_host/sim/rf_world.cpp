@@ -209,7 +209,8 @@ std::vector<SatDelivery> RfWorld::advance_to(uint64_t t_us) {
   channel_.advance_to(t_us, [&](rf::NodeId rx, const rf::RfPacket& p, double rssi, double snr, bool ok,
                                 const rf::RxInfo& info) {
     if (rx < n_nodes_)
-      out.push_back({rx, info.at_us, p.payload, p.sync_word, rssi, snr, ok, names_[p.tx_node]});
+      out.push_back({rx, info.at_us, p.payload, p.sync_word, rssi, snr, ok,
+                     p.tx_node < n_nodes_ ? names_[p.tx_node] : stations_[p.tx_node - n_nodes_]->spec.name});
     else
       heard.push_back({stations_[rx - n_nodes_].get(), p, rssi, snr, ok, info.at_us});
   }, [&](rf::NodeId rx, const rf::RfPacket& p, uint64_t at_us) {

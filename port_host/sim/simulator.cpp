@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "port_host/sim/sim_node.hpp"
@@ -103,6 +104,20 @@ void Simulator::attach_log_flash(Node& n) {
   auto model = std::make_unique<SpiNorModel>(cfg);
   n.log_flash = model.get();
   n.devices.attach_spi(hb::kLogFlashSpiBus, hb::kLogFlashCs, std::move(model));
+}
+
+// The log flash of every node as it is at the end: what the satellite holds,
+// for checking a downlink against (tests/sim/check_downlink_run.cpp).
+void Simulator::write_flash_images() {
+  for (auto& np : nodes_) {
+    if (np->log_flash == nullptr) continue;
+    const std::string dir = opt_.out_dir + "/flash";
+    std::filesystem::create_directories(dir);
+    const std::vector<uint8_t> cells = np->log_flash->image().cells;
+    std::ofstream out(dir + "/" + np->spec.name + ".bin", std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(cells.data()), static_cast<std::streamsize>(cells.size()));
+    if (!out) throw std::runtime_error("cannot write " + dir + "/" + np->spec.name + ".bin");
+  }
 }
 
 void Simulator::attach_uhf_radio(Node& n) {
@@ -439,6 +454,7 @@ const SimSummary& Simulator::run() {
     n.sum.soc_end = n.power->soc();
   }
   write_power_plot();
+  write_flash_images();
   summary_.scenario = scenario_.name;
   summary_.seed = scenario_.seed;
   summary_.simulated_s = static_cast<double>(end_us_) / 1e6;

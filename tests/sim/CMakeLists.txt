@@ -93,6 +93,20 @@ add_test(NAME sim_vr3x_ground_day_again
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(sim_vr3x_ground_day_again PROPERTIES TIMEOUT 600 DEPENDS sim_vr3x_ground_day)
 
+# Issue 5 acceptance (bulk downlink): a day of one satellite's flight log
+# fetched through Stanford from t = 24 h on, 5 % of packets dropped;
+# tests/sim/check_downlink_run.cpp compares the ground's archive and CSVs
+# with the satellite's flash image record by record.
+add_executable(check_downlink_run check_downlink_run.cpp)
+target_link_libraries(check_downlink_run PRIVATE swarmsat_ground_lib)
+add_test(NAME sim_vr3x_downlink
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_downlink_scenario.sh $<TARGET_FILE:swarmsat-sim>
+          $<TARGET_FILE:swarmsat-ground> $<TARGET_FILE:check_downlink_run>
+          ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_downlink.json ${OUTS}/sim_vr3x_downlink
+          ${PROJECT_SOURCE_DIR}/tests/keys/test-command.key stanford littlefoot 58 86400 4000
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(sim_vr3x_downlink PROPERTIES TIMEOUT 900)
+
 # Radios that hear each other while the others run ahead: every window hears
 # the next slot's beacon; strict lockstep must give the very same log.
 set(MATES ${CMAKE_CURRENT_SOURCE_DIR}/teammates.json)

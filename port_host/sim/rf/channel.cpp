@@ -185,7 +185,10 @@ void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb, const MissCallba
     bool synced_first = true;    // this arrival began before every within-6-dB interferer
     for (const auto& [oid, o] : txs_) {
       const RfPacket& op = o.packet;
-      if (oid == pd.tx_id || op.tx_node == pd.rx) continue;
+      // A transmitter sends one packet at a time: its own back-to-back packets
+      // never interfere (their arrival windows can touch by a microsecond of
+      // changing delay, which is not an overlap on the air).
+      if (oid == pd.tx_id || op.tx_node == pd.rx || op.tx_node == pkt.tx_node) continue;
       if (!same_carrier(op.frequency_hz, pkt.frequency_hz) ||
           op.air.spreading_factor != pkt.air.spreading_factor)
         continue;

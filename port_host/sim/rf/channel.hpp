@@ -15,7 +15,8 @@
 //   packet is at least kCaptureDb (6 dB) stronger than it (capture: the
 //   stronger one is received, the weaker is not reported). Within 6 dB both
 //   are lost: the receiver reports only the one that arrived first (it synced
-//   on it), with crc_ok = false. Different SFs are treated as orthogonal.
+//   on it), with crc_ok = false. Different SFs are treated as orthogonal; a
+//   node's own back-to-back packets never collide with each other.
 // - Errors: margin = lora_margin_db(); below −kDetectMarginDb (3 dB) nothing
 //   is reported (the preamble is not detected); otherwise the packet is
 //   reported with crc_ok = survived the PER draw and not collided. Sync
