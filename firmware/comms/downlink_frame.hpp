@@ -10,7 +10,8 @@
 // (u32: the accepted downlink_start's sequence), burst (u16), index in the
 // burst, packets in the burst, flags (bit 0: end of the range), covers_from
 // and covers_to (u32 each: every record matching the session's filter with
-// covers_from <= seq <= covers_to is in this packet), then whole log records
+// covers_from <= seq <= covers_to is in this packet or an earlier packet of
+// the session), then whole log records
 // as they are on flash (firmware/log/log_record.hpp: header + payload, CRC-32).
 //
 // Poll (9 bytes): satellite id, kind 0xD2, session, burst, packets in the

@@ -149,7 +149,10 @@ bool DownlinkTask::build_packet(Slot& s) {
     const uint32_t newest = log_.has_records() ? log_.last_seq() : 0;
     uint32_t to = newest < req_.seq_last ? newest : req_.seq_last;
     if (any && last > to) to = last;
-    hdr.covers_to = to < covers_from_ ? covers_from_ : to;
+    // An empty end packet after the range's last record claims only what
+    // earlier packets already covered (never a sequence past the range).
+    if (to < covers_from_) hdr.covers_from = to;
+    hdr.covers_to = to;
   } else {
     hdr.covers_to = last;
   }

@@ -14,3 +14,7 @@ add_test(NAME command_key_config
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/command_key_config -P
                  ${PROJECT_SOURCE_DIR}/tests/keys/check_key_config.cmake)
 set_tests_properties(command_key_config PROPERTIES LABELS unit TIMEOUT 120)
+# The bulk downlink (issue 5 item 5): the air frames' codecs and golden
+# vectors, and the downlink task on the SX1276 and SPI NOR models.
+swarmsat_unit_test(test_downlink_frame LIBS swarmsat_firmware)
+swarmsat_unit_test(test_downlink_task LIBS swarmsat_firmware swarmsat_sim)
