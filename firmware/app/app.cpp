@@ -23,8 +23,10 @@ App::App(const Board& board, const AppConfig& cfg)
       heartbeat_(console_, cfg_.name, record_.boot_count, *this, tlm_),
       power_(board_, *this, tlm_, power_config(cfg_)) {
   if (board_.dosimeter) {
-    dosimeter_adc_.emplace(board_.dosimeter->bus, board_.dosimeter->address);
+    dosimeter_i2c_.emplace(board_.dosimeter->bus, board_.dosimeter->address);
+    dosimeter_adc_.emplace(*dosimeter_i2c_, board_.dosimeter->address);
     dosimeter_.emplace(*dosimeter_adc_, sched_, console_, cfg_.name);
+    dosimeter_->set_guard(&*dosimeter_i2c_);
   }
   if (board_.log_flash) {
     log_.emplace(*board_.log_flash);

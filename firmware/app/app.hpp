@@ -15,6 +15,7 @@
 #include "firmware/app/telemetry.hpp"
 #include "firmware/core/scheduler.hpp"
 #include "firmware/drivers/ads122c04/ads122c04.hpp"
+#include "firmware/drivers/i2c_guard/i2c_device_guard.hpp"
 #include "firmware/drivers/sx1276/sx1276.hpp"
 #include "firmware/tasks/beacon_task.hpp"
 #include "firmware/tasks/dosimeter_task.hpp"
@@ -122,6 +123,7 @@ class App final : public CommandPlant {
   tasks::ModeTask mode_task_;
   tasks::HeartbeatTask heartbeat_;
   tasks::PowerTask power_;
+  std::optional<drivers::I2cDeviceGuard> dosimeter_i2c_;  // the ADC's fault isolation
   std::optional<drivers::Ads122c04> dosimeter_adc_;  // only on boards with the dosimeter
   std::optional<tasks::DosimeterTask> dosimeter_;
   std::optional<FlightLog> log_;  // only on boards with the log flash

@@ -101,13 +101,44 @@ void DosimeterTask::start_channels(uint64_t now_us) {
   finish(now_us);
 }
 
+// A reading the guard does not let onto the bus: failed at once, published
+// with no valid channel (the sink and the beacon see the cadence go on).
+void DosimeterTask::skip(uint64_t now_us) {
+  ++stats_.failed_readings;
+  ++stats_.skipped_readings;
+  reading_failed_ = true;
+  chip_ready_ = false;
+  channel_ = kChannels;
+  finish(now_us);
+}
+
+void DosimeterTask::sync_guard(uint64_t now_us) {
+  if (!guard_) return;
+  stats_.i2c = guard_->stats();
+  if (stats_.i2c.isolations == isolations_heard_) return;
+  isolations_heard_ = stats_.i2c.isolations;
+  LineWriter<120> w;
+  w.str("DOSIMETER").kv("node", node_).kv("event", "isolated");
+  w.kv("failures", stats_.i2c.consecutive_failures).kv("t_ms", now_us / 1000);
+  console_.line(w);
+}
+
 void DosimeterTask::run(const core::RunContext& ctx) {
+  step(ctx);
+  sync_guard(ctx.now_us);
+}
+
+void DosimeterTask::step(const core::RunContext& ctx) {
   if (state_ == State::idle) {
     if (ctx.reason != core::Wake::periodic) return;
     pending_ = DosimeterReading{};
     pending_.t_us = ctx.now_us;
     channel_ = 0;
     reading_failed_ = false;
+    if (guard_ && !guard_->admit()) {
+      skip(ctx.now_us);
+      return;
+    }
     if (!chip_ready_) {
       const Status s = adc_.reset();
       if (s != Status::ok) {

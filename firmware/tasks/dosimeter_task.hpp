@@ -16,6 +16,14 @@
 // makes the next reading reset the chip first. A code at either end of the
 // range (an open or shorted sensor) marks that channel invalid. The console
 // hears of a failure once, and once of the recovery.
+//
+// Fault isolation (docs/i2c-fault-isolation.md): when the ADC is built on an
+// I2cDeviceGuard and set_guard() names it, each reading is one opportunity
+// of the guard. While the guard backs the device off or has isolated it, a
+// reading fails at once, without bus traffic: it is published with no valid
+// channel and counted in failed_readings and skipped_readings, on the same
+// 30 s grid. The guard's counters are copied into stats().i2c after every
+// run, and the console hears once when the device is isolated.
 #pragma once
 #include <cstdint>
 
@@ -23,6 +31,7 @@
 #include "firmware/comms/beacon.hpp"
 #include "firmware/core/scheduler.hpp"
 #include "firmware/drivers/ads122c04/ads122c04.hpp"
+#include "firmware/drivers/i2c_guard/i2c_device_guard.hpp"
 #include "firmware/tasks/dosimetry.hpp"
 
 namespace swarmsat::tasks {
@@ -58,9 +67,11 @@ struct DosimeterConfig {
 
 struct DosimeterStats {
   uint32_t readings = 0;        // readings completed (any channel valid or not)
-  uint32_t failed_readings = 0; // readings ended by a bus error or a timeout
+  uint32_t failed_readings = 0; // readings ended by a bus error or a timeout, or skipped
+  uint32_t skipped_readings = 0; // failed at once: the guard held the device back
   uint32_t out_of_range = 0;    // channel codes at an end of the range
-  uint32_t last_status = 0;     // hal::Status of the latest failure
+  uint32_t last_status = 0;     // hal::Status of the latest failure on the bus
+  drivers::I2cGuardStats i2c{}; // the ADC's I2C guard (zero without one)
 };
 
 // The 'R' summary for a reading: volts as read, °C; an invalid dosimeter is
@@ -79,6 +90,10 @@ class DosimeterTask final : public core::Task {
   void run(const core::RunContext& ctx) override;
   void bind(core::TaskId id) { id_ = id; }
   void set_sink(DosimeterSink* sink) { sink_ = sink; }
+  // The guard the ADC was built on (it must be the bus the ADC talks to);
+  // nullptr: no fault isolation, every reading goes to the bus.
+  void set_guard(drivers::I2cDeviceGuard* guard) { guard_ = guard; }
+  const drivers::I2cDeviceGuard* guard() const { return guard_; }
 
   // The latest reading, nullptr before the first.
   const DosimeterReading* latest() const { return latest_.sequence ? &latest_ : nullptr; }
@@ -92,6 +107,9 @@ class DosimeterTask final : public core::Task {
 
  private:
   enum class State : uint8_t { idle, converting };
+  void step(const core::RunContext& ctx);
+  void skip(uint64_t now_us);
+  void sync_guard(uint64_t now_us);
   void start_channels(uint64_t now_us);
   void store(int32_t code);
   void fail(Status s, uint64_t now_us);
@@ -104,6 +122,8 @@ class DosimeterTask final : public core::Task {
   const char* node_;
   DosimeterConfig cfg_;
   DosimeterSink* sink_ = nullptr;
+  drivers::I2cDeviceGuard* guard_ = nullptr;
+  uint32_t isolations_heard_ = 0;  // the guard's isolations the console has been told of
   core::TaskId id_ = 0;
   State state_ = State::idle;
   uint8_t channel_ = 0;

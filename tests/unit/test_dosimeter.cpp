@@ -450,7 +450,12 @@ TEST(DosimeterTask, AMissingChipIsCountedReportedOnceAndStallsNothing) {
   EXPECT_EQ(st.failed_readings, 4u);
   EXPECT_EQ(st.last_status, static_cast<uint32_t>(Status::nack));
   EXPECT_FALSE(s.task().has_valid_reading());
-  EXPECT_EQ(s.task().adc().stats().nacks, 4u);  // one RESET per attempt
+  // One RESET per attempt; the I2C guard backs off (docs/i2c-fault-isolation.md):
+  // attempts at 0 and 60 s, the 30 and 90 s readings fail without bus traffic.
+  EXPECT_EQ(s.task().adc().stats().nacks, 2u);
+  EXPECT_EQ(st.skipped_readings, 2u);
+  EXPECT_EQ(st.i2c.nacks, 2u);
+  EXPECT_EQ(st.i2c.state, static_cast<uint8_t>(swarmsat::drivers::I2cGuardState::backing_off));
   ASSERT_EQ(s.sink.readings.size(), 4u);
   EXPECT_FALSE(s.sink.readings[0].any_valid());
   EXPECT_EQ(s.sink.at_us[1], s.sink.readings[1].t_us);  // ... in the run that started it
@@ -464,13 +469,17 @@ TEST(DosimeterTask, AMissingChipIsCountedReportedOnceAndStallsNothing) {
   EXPECT_EQ(b[2].err_radiation, 3u);  // 0, 30, 60 s (the 90 s attempt runs after the beacon)
   EXPECT_EQ(s.uart.lines_starting("HB").size(), 2u);  // 0, 60 s: on time
 
-  // The chip comes back: reset, read, recovered, 'R' in the rotation.
+  // The chip comes back: at the end of the back-off (the 120 s reading is
+  // still skipped), reset, read, recovered, 'R' in the rotation.
   s.model.set_absent(false);
   s.run_until(121 * kS);
+  EXPECT_FALSE(s.task().has_valid_reading());
+  s.run_until(151 * kS);
   EXPECT_TRUE(s.task().has_valid_reading());
+  EXPECT_EQ(s.task().stats().skipped_readings, 3u);
   const auto again = s.uart.lines_starting("DOSIMETER");
   ASSERT_EQ(again.size(), 2u);
-  EXPECT_EQ(again[1].rfind("DOSIMETER node=sat-a event=recovered t_ms=1201", 0), 0u) << again[1];
+  EXPECT_EQ(again[1].rfind("DOSIMETER node=sat-a event=recovered t_ms=1501", 0), 0u) << again[1];
   s.run_until(241 * kS);
   bool radiation = false;
   for (const auto& x : s.beacons()) radiation = radiation || x.summary.selector == 'R';
