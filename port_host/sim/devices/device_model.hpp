@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hal/status.hpp"
+#include "port_host/sim/devices/i2c_bus_model.hpp"
 
 namespace swarmsat::sim {
 
@@ -19,14 +20,6 @@ class SpiModel {
   virtual ~SpiModel() = default;
   // One transaction with chip select held low; rx has tx's length.
   virtual void transfer(uint64_t now_us, const uint8_t* tx, uint8_t* rx, size_t len) = 0;
-};
-
-class I2cModel {
- public:
-  virtual ~I2cModel() = default;
-  // Write wlen bytes then read rlen; ok, nack or bus_error.
-  virtual hal::Status transfer(uint64_t now_us, const uint8_t* wdata, size_t wlen, uint8_t* rdata,
-                               size_t rlen) = 0;
 };
 
 // A model with events of its own in simulated time (a radio's TxDone). The
@@ -58,20 +51,33 @@ class DeviceRegistry {
     spi_[{bus, cs}] = std::move(m);
   }
   void attach_i2c(uint8_t bus, uint8_t addr, std::unique_ptr<I2cModel> m) {
-    i2c_[{bus, addr}] = std::move(m);
+    i2c_[bus].attach(addr, std::move(m));
   }
   SpiModel* spi(uint8_t bus, uint8_t cs) const {
     auto it = spi_.find({bus, cs});
     return it == spi_.end() ? nullptr : it->second.get();
   }
   I2cModel* i2c(uint8_t bus, uint8_t addr) const {
-    auto it = i2c_.find({bus, addr});
-    return it == i2c_.end() ? nullptr : it->second.get();
+    auto it = i2c_.find(bus);
+    return it == i2c_.end() ? nullptr : it->second.device(addr);
+  }
+  // An I2C bus with its SDA state and recovery (i2c_bus_model.hpp);
+  // nullptr when nothing is attached to it.
+  I2cBusModel* i2c_bus(uint8_t bus) {
+    auto it = i2c_.find(bus);
+    return it == i2c_.end() ? nullptr : &it->second;
+  }
+  // A node's I2C transaction: through the bus, nack on a bus with nothing on it.
+  hal::Status i2c_transfer(uint8_t bus, uint8_t addr, uint64_t now_us, const uint8_t* wdata,
+                           size_t wlen, uint8_t* rdata, size_t rlen) {
+    auto it = i2c_.find(bus);
+    if (it == i2c_.end()) return hal::Status::nack;
+    return it->second.transfer(now_us, addr, wdata, wlen, rdata, rlen);
   }
 
  private:
   std::map<std::pair<uint8_t, uint8_t>, std::unique_ptr<SpiModel>> spi_;
-  std::map<std::pair<uint8_t, uint8_t>, std::unique_ptr<I2cModel>> i2c_;
+  std::map<uint8_t, I2cBusModel> i2c_;
   std::vector<TimedModel*> timed_;
 };
 
