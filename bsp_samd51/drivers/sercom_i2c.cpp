@@ -188,6 +188,15 @@ void SercomI2c::drive_low(PinId pin) { port_.GROUP[pin.group].DIRSET = 1u << pin
 
 void SercomI2c::release(PinId pin) { port_.GROUP[pin.group].DIRCLR = 1u << pin.pin; }
 
+// A released SCL rises unless a slave stretches the clock; wait for it, bounded.
+bool SercomI2c::scl_rises() {
+  for (uint32_t waited = 0; waited < kSclStretchUs; waited += kRecoveryHalfPeriodUs) {
+    if (line_high(pins_.scl)) return true;
+    delay_(kRecoveryHalfPeriodUs);
+  }
+  return line_high(pins_.scl);
+}
+
 bool SercomI2c::recover_bus() {
   if (!pin_valid(pins_.sda) || !pin_valid(pins_.scl)) return false;
   ++recoveries_;
@@ -202,13 +211,18 @@ bool SercomI2c::recover_bus() {
   const uint32_t half = kRecoveryHalfPeriodUs;
   delay_(half);
   // A slave stuck mid-byte holds SDA low; each SCL pulse shifts out one of
-  // its bits, so at most 9 free it (8 data bits and the ACK).
-  for (uint32_t i = 0; i < kRecoveryPulses && !line_high(pins_.sda); ++i) {
+  // its bits, so at most 9 free it (8 data bits and the ACK). A clock held
+  // low by a slave cannot be pulsed: stop at once.
+  bool scl_free = scl_rises();
+  for (uint32_t i = 0; i < kRecoveryPulses && scl_free && !line_high(pins_.sda); ++i) {
     drive_low(pins_.scl);
     delay_(half);
     release(pins_.scl);
     delay_(half);
+    ++recovery_pulses_;
+    scl_free = scl_rises();
   }
+  if (!scl_free) ++scl_held_;
   // STOP: SDA rises while SCL is high, and every slave resets its state.
   drive_low(pins_.scl);
   delay_(half);

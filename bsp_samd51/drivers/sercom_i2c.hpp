@@ -6,7 +6,11 @@
 //    then timeout.
 // Recovery releases the pins from the SERCOM, clocks SCL by hand (at most 9
 // pulses) until the slave lets SDA go, makes a STOP, gives the pins back and
-// re-enables the SERCOM with the bus forced idle. SDA/SCL are open drain:
+// re-enables the SERCOM with the bus forced idle. A released SCL that does
+// not rise within kSclStretchUs (a slave holding the clock) ends the
+// clocking at once: such a bus cannot be clocked free, and the attempt is
+// counted as failed (scl_held()). Every step is bounded: at most
+// half + 10 x (2 half + kSclStretchUs) + 4 half of bit-banging. SDA/SCL are open drain:
 // a line is driven low by making the pin an output with OUT = 0 and released
 // by making it an input (the board's pull-ups take it high).
 #pragma once
@@ -51,6 +55,8 @@ class SercomI2c final : public hal::I2cBus {
   // Bound of one byte's flag wait: 9 bits at 100 kHz are 90 us; the rest is
   // clock stretching we tolerate before calling the bus stuck.
   static constexpr uint32_t kByteTimeoutUs = 2000;
+  // How long a released SCL may stay low (clock stretching) during recovery.
+  static constexpr uint32_t kSclStretchUs = 100;
 
   SercomI2c(regs::Sercom& regs, regs::Port& port, I2cPins pins, uint32_t ref_hz, DelayUs delay,
             PollHook hook = {})
@@ -73,6 +79,8 @@ class SercomI2c final : public hal::I2cBus {
   uint32_t timeouts() const { return timeouts_; }
   uint32_t recoveries() const { return recoveries_; }
   uint32_t recovery_failures() const { return recovery_failures_; }
+  uint32_t recovery_pulses() const { return recovery_pulses_; }  // SCL pulses clocked by hand
+  uint32_t scl_held() const { return scl_held_; }  // recoveries that found SCL held low
 
  private:
   hal::Status run(uint8_t addr, const uint8_t* wdata, size_t wlen, uint8_t* rdata, size_t rlen);
@@ -89,6 +97,7 @@ class SercomI2c final : public hal::I2cBus {
   bool line_high(PinId pin) const;
   void drive_low(PinId pin);
   void release(PinId pin);
+  bool scl_rises();
 
   regs::SercomI2cm& regs_;
   regs::Port& port_;
@@ -102,6 +111,8 @@ class SercomI2c final : public hal::I2cBus {
   uint32_t timeouts_ = 0;
   uint32_t recoveries_ = 0;
   uint32_t recovery_failures_ = 0;
+  uint32_t recovery_pulses_ = 0;
+  uint32_t scl_held_ = 0;
 };
 
 }  // namespace swarmsat::bsp

@@ -389,6 +389,75 @@ TEST(I2cBus, SdaThatNeverReleasesGetsNinePulsesAndFails) {
   EXPECT_LE(r.delay.total_us(), (2 + 2 * SercomI2c::kRecoveryPulses + 4) * SercomI2c::kRecoveryHalfPeriodUs);
 }
 
+TEST(I2cBus, ASlaveHoldingSdaBeforeATransactionIsClockedFreeAndTheTransactionGoesOn) {
+  Rig r;
+  ASSERT_EQ(r.bus.init(I2cSpeed::standard_100k, 100), hal::Status::ok);
+  // A slave left mid-byte (the master was reset during a read) holds SDA:
+  // the SERCOM sees the bus BUSY before anything is sent.
+  r.sercom.get().i2cm.STATUS = i2cm::kBusBusy << i2cm::kStatusBusstateShift;
+  r.port.stick(StuckSlave{kSda, kScl, 2});
+  r.sim.ops.clear();
+  const uint8_t reg = 0x00;
+  EXPECT_EQ(r.bus.transfer(0x40, &reg, 1, nullptr, 0), hal::Status::ok);
+  expect_recovered(r);
+  EXPECT_EQ(r.bus.recovery_pulses(), 2u);
+  EXPECT_EQ(r.port.low_pulses(kScl), 2u + 1u);  // two to free SDA, one for the STOP
+  EXPECT_EQ(r.bus.bus_errors(), 1u);            // counted, though the call succeeded
+  EXPECT_EQ(r.sim.ops, (Ops{"S 80", "W 00", "P"}));  // then the transaction, unchanged
+}
+
+TEST(I2cBus, ASlaveHoldingSclEndsTheRecoveryAtOnceAndItFails) {
+  Rig r;
+  ASSERT_EQ(r.bus.init(I2cSpeed::standard_100k, 100), hal::Status::ok);
+  r.sim.error_on_address = i2cm::kStatusBuserr;
+  r.port.set_input(kScl, false);  // a slave holds the clock low for good
+  r.port.stick(StuckSlave{kSda, kScl, 1});
+  const uint8_t reg = 0x00;
+  EXPECT_EQ(r.bus.transfer(0x68, &reg, 1, nullptr, 0), hal::Status::bus_error);
+  EXPECT_EQ(r.bus.scl_held(), 1u);
+  EXPECT_EQ(r.bus.recovery_pulses(), 0u);  // nothing to pulse
+  EXPECT_EQ(r.bus.recovery_failures(), 1u);
+  // Bounded: the first half period, the stretch allowance, the STOP's four.
+  EXPECT_LE(r.delay.total_us(),
+            SercomI2c::kSclStretchUs + 5 * SercomI2c::kRecoveryHalfPeriodUs);
+  // The pins still go back to the SERCOM, which is re-enabled.
+  const regs::PortGroup& b = r.port.port().GROUP[1];
+  EXPECT_EQ(b.PINCFG[12], regs::port::kPincfgPmuxen | regs::port::kPincfgInen);
+  EXPECT_EQ(b.PINCFG[13], regs::port::kPincfgPmuxen | regs::port::kPincfgInen);
+  EXPECT_NE(r.sercom.get().i2cm.CTRLA & regs::sercom::kCtrlaEnable, 0u);
+
+  // The clock let go: the next fault is recovered.
+  r.port.set_input(kScl, true);
+  EXPECT_EQ(r.bus.transfer(0x68, &reg, 1, nullptr, 0), hal::Status::bus_error);
+  EXPECT_EQ(r.bus.recovery_failures(), 1u);
+  EXPECT_EQ(r.bus.scl_held(), 1u);
+}
+
+TEST(I2cBus, TheRecoveryTouchesOnlyItsTwoPinsAndRestoresTheirMux) {
+  Rig r;
+  ASSERT_EQ(r.bus.init(I2cSpeed::standard_100k, 100), hal::Status::ok);
+  regs::PortGroup& b = r.port.port().GROUP[1];
+  // Neighbours in group B: PB14 an output driven high, PB15 on a peripheral.
+  b.DIR = b.DIR | (1u << 14);
+  b.OUT = b.OUT | (1u << 14);
+  b.PINCFG[14] = regs::port::kPincfgInen;
+  b.PINCFG[15] = regs::port::kPincfgPmuxen;
+  b.PMUX[7] = 0x30;
+  r.sim.error_on_address = i2cm::kStatusArblost;
+  r.port.stick(StuckSlave{kSda, kScl, 9});  // the worst a byte can need
+  const uint8_t reg = 0x00;
+  EXPECT_EQ(r.bus.transfer(0x68, &reg, 1, nullptr, 0), hal::Status::bus_error);
+  expect_recovered(r);
+  EXPECT_EQ(r.bus.recovery_pulses(), SercomI2c::kRecoveryPulses);
+  EXPECT_EQ(b.PMUX[6], 0x22);  // PB12/PB13 on function C again
+  EXPECT_EQ(b.PMUX[7], 0x30);
+  EXPECT_EQ(b.PINCFG[14], regs::port::kPincfgInen);
+  EXPECT_EQ(b.PINCFG[15], regs::port::kPincfgPmuxen);
+  EXPECT_NE(b.DIR & (1u << 14), 0u);
+  EXPECT_NE(b.OUT & (1u << 14), 0u);
+  EXPECT_EQ(b.DIR & ((1u << 12) | (1u << 13)), 0u);  // SDA and SCL released
+}
+
 TEST(I2cBus, FlagThatNeverComesIsATimeoutWithinItsBound) {
   Rig r;
   ASSERT_EQ(r.bus.init(I2cSpeed::standard_100k, 100), hal::Status::ok);
