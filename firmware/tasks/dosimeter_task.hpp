@@ -66,12 +66,12 @@ struct DosimeterConfig {
 };
 
 struct DosimeterStats {
-  uint32_t readings = 0;        // readings completed (any channel valid or not)
-  uint32_t failed_readings = 0; // readings ended by a bus error or a timeout, or skipped
-  uint32_t skipped_readings = 0; // failed at once: the guard held the device back
-  uint32_t out_of_range = 0;    // channel codes at an end of the range
-  uint32_t last_status = 0;     // hal::Status of the latest failure on the bus
-  drivers::I2cGuardStats i2c{}; // the ADC's I2C guard (zero without one)
+  uint32_t readings = 0;          // readings completed (any channel valid or not)
+  uint32_t failed_readings = 0;   // readings ended by a bus error or a timeout, or skipped
+  uint32_t skipped_readings = 0;  // failed at once: the guard held the device back
+  uint32_t out_of_range = 0;      // channel codes at an end of the range
+  uint32_t last_status = 0;       // hal::Status of the latest failure on the bus
+  drivers::I2cGuardStats i2c{};   // the ADC's I2C guard (zero without one)
 };
 
 // The 'R' summary for a reading: volts as read, °C; an invalid dosimeter is

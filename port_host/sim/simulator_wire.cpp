@@ -272,8 +272,8 @@ void Simulator::handle(Node& n, const FrameView& f) {
       std::vector<uint8_t> body(1 + rlen, 0);
       // Through the node's bus: a stuck SDA fails any address, after the
       // backend's recovery attempt (I2cBusModel).
-      const Status s =
-          n.devices.i2c_transfer(bus, addr, n.local_us, r.rest(), r.remaining(), body.data() + 1, rlen);
+      const Status s = n.devices.i2c_transfer(bus, addr, n.local_us, r.rest(), r.remaining(),
+                                              body.data() + 1, rlen);
       if (s != Status::ok) body.resize(1);
       body[0] = static_cast<uint8_t>(s);
       send(n, Type::i2c_data, body);

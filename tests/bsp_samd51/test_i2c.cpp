@@ -401,8 +401,8 @@ TEST(I2cBus, ASlaveHoldingSdaBeforeATransactionIsClockedFreeAndTheTransactionGoe
   EXPECT_EQ(r.bus.transfer(0x40, &reg, 1, nullptr, 0), hal::Status::ok);
   expect_recovered(r);
   EXPECT_EQ(r.bus.recovery_pulses(), 2u);
-  EXPECT_EQ(r.port.low_pulses(kScl), 2u + 1u);  // two to free SDA, one for the STOP
-  EXPECT_EQ(r.bus.bus_errors(), 1u);            // counted, though the call succeeded
+  EXPECT_EQ(r.port.low_pulses(kScl), 2u + 1u);       // two to free SDA, one for the STOP
+  EXPECT_EQ(r.bus.bus_errors(), 1u);                 // counted, though the call succeeded
   EXPECT_EQ(r.sim.ops, (Ops{"S 80", "W 00", "P"}));  // then the transaction, unchanged
 }
 
@@ -418,8 +418,7 @@ TEST(I2cBus, ASlaveHoldingSclEndsTheRecoveryAtOnceAndItFails) {
   EXPECT_EQ(r.bus.recovery_pulses(), 0u);  // nothing to pulse
   EXPECT_EQ(r.bus.recovery_failures(), 1u);
   // Bounded: the first half period, the stretch allowance, the STOP's four.
-  EXPECT_LE(r.delay.total_us(),
-            SercomI2c::kSclStretchUs + 5 * SercomI2c::kRecoveryHalfPeriodUs);
+  EXPECT_LE(r.delay.total_us(), SercomI2c::kSclStretchUs + 5 * SercomI2c::kRecoveryHalfPeriodUs);
   // The pins still go back to the SERCOM, which is re-enabled.
   const regs::PortGroup& b = r.port.port().GROUP[1];
   EXPECT_EQ(b.PINCFG[12], regs::port::kPincfgPmuxen | regs::port::kPincfgInen);
