@@ -8,6 +8,7 @@
 #include "firmware/comms/command_table.hpp"
 #include "firmware/comms/downlink_frame.hpp"
 #include "firmware/core/hmac.hpp"
+#include "firmware/log/log_record.hpp"
 #include "ground/command_spec.hpp"
 #include "ground/reply.hpp"
 
@@ -183,10 +184,72 @@ Json decode_beacon_json(const uint8_t* p, size_t len) {
   return j;
 }
 
+// The bulk downlink's frames (docs/formats/downlink.md); null when b is none.
+Json decode_downlink_json(const Bytes& b, const Key* key) {
+  Json j;
+  if (b.size() < 2) return j;
+  if (b[1] == kDownlinkData) {
+    const Result<DownlinkDataHeader> h = decode_downlink_data_header(b.data(), b.size());
+    if (!h.ok()) return j;
+    const DownlinkDataHeader& d = h.value();
+    j["kind"] = "downlink_data";
+    j["length"] = b.size();
+    j["satellite_id"] = d.satellite_id;
+    j["session"] = d.session;
+    j["burst"] = d.burst;
+    j["index"] = d.index;
+    j["count"] = d.count;
+    j["end"] = (d.flags & kDownlinkFlagEnd) != 0;
+    j["covers_from"] = d.covers_from;
+    j["covers_to"] = d.covers_to;
+    size_t at = kDownlinkDataHeaderSize, n = 0;
+    bool ok = true;
+    Json seqs = Json::array();
+    while (at < b.size()) {
+      flight_log::RecordHeader rh;
+      const uint8_t* payload = nullptr;
+      if (!flight_log::decode_record(b.data() + at, b.size() - at, rh, &payload)) {
+        ok = false;
+        break;
+      }
+      seqs.push_back(rh.seq);
+      ++n;
+      at += rh.size();
+    }
+    j["records"] = n;
+    j["record_seqs"] = seqs;
+    j["records_ok"] = ok;
+  } else if (b[1] == kDownlinkPoll) {
+    const Result<DownlinkPoll> p = decode_downlink_poll(b.data(), b.size());
+    if (!p.ok()) return j;
+    j["kind"] = "downlink_poll";
+    j["length"] = b.size();
+    j["satellite_id"] = p.value().satellite_id;
+    j["session"] = p.value().session;
+    j["burst"] = p.value().burst;
+    j["count"] = p.value().count;
+  } else if (b[1] == kDownlinkAck && b.size() == kDownlinkAckSize) {
+    j["kind"] = "downlink_ack";
+    j["length"] = b.size();
+    j["satellite_id"] = b[0];
+    j["session"] = (uint32_t(b[2]) << 24) | (uint32_t(b[3]) << 16) | (uint32_t(b[4]) << 8) | b[5];
+    j["burst"] = (b[6] << 8) | b[7];
+    j["bitmap"] = (b[8] << 8) | b[9];
+    j["stop"] = (b[10] & kDownlinkFlagStop) != 0;
+    if (key != nullptr) {
+      uint8_t dk[32];
+      derive_downlink_key(key->ref(), dk);
+      j["tag_ok"] = verify_downlink_ack(b.data(), b.size(), KeyRef{dk, sizeof(dk)}).ok();
+    }
+  }
+  return j;
+}
+
 Json decode_packet(const Bytes& b, const Key* key) {
   Json j;  // null until a rule matches
   if (b.size() == kBeaconSize && b[0] == kBeaconBroadcast)
     j = decode_beacon_json(b.data(), b.size());
+  if (j.is_null()) j = decode_downlink_json(b, key);
   if (j.is_null() && key != nullptr) j = decode_reply_json(b, *key);  // null when not a reply
   if (j.is_null() && check_command_frame(b.data(), b.size()) == FrameError::none)
     j = decode_command_json(b, key);

@@ -13,6 +13,8 @@ using Json = nlohmann::ordered_json;  // keeps the schema's field order
 
 // kind, by the first rule that holds:
 //   beacon   45 bytes, byte 0 = 0xFF (broadcast)
+//   downlink_data, downlink_poll, downlink_ack   the bulk downlink's frames
+//            (docs/formats/downlink.md; an ack's tag checked when `key` is given)
 //   reply    23..87 bytes whose tag verifies with the ack key of `key`
 //   command  a well-formed command frame (tag checked when `key` is given)
 //   unknown  anything else ("reason" says why)

@@ -57,7 +57,6 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
       n->sum.battery_v_min = 1e9;
     }
     if (n->power) {  // EN_GPS powers the receiver (tracking current; acquisition is not modelled apart)
-      Node* raw = n.get();
       n->gpio.on_write(hal::wire::board::kGpsEnablePin, [this, raw](bool level) {
         advance_power(*raw, raw->local_us);
         raw->power->loads().set_gps(level ? power::GpsState::tracking : power::GpsState::off);
