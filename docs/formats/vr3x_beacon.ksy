@@ -220,7 +220,9 @@ types:
       - id: cpu_permille
         type: u2
       - id: worst_run_us
-        type: u4
+        type: b24
+      - id: reset_cause
+        type: u1
       - id: mode
         type: u1
   commands_summary:

@@ -105,6 +105,7 @@ void App::boot() {
   record_ = previous;
   record_.boot_count = previous.boot_count + 1;
   record_.reset_cause = cause;
+  tlm_.reset_cause = static_cast<uint8_t>(cause);
   record_.clean_shutdown = false;  // until a clean shutdown says otherwise
 
   selftest_ = run_selftest(cfg_.inject_selftest_fault);

@@ -27,6 +27,7 @@ struct Telemetry {
   uint32_t worst_run_us = 0;  // over all tasks
   uint32_t cpu_permille = 0;  // busy time / uptime since boot
   uint32_t boot_record_failures = 0;
+  uint8_t reset_cause = 0;    // hal::ResetCause of this boot (the beacon's 'H' summary)
   uint32_t console_dropped = 0;
   uint32_t mode_entries[kModeCount] = {};
   uint32_t mode_exits[kModeCount] = {};

@@ -69,7 +69,8 @@ struct GpsSummary {  // selector 0xA8
 struct HealthSummary {  // selector 0x48 'H'
   uint32_t overruns = 0;      // u16, saturates: every task's missed slots since boot
   uint32_t cpu_permille = 0;  // u16, saturates: busy time / uptime
-  uint32_t worst_run_us = 0;  // u32: the longest run of any task
+  uint32_t worst_run_us = 0;  // u24, saturates (16.7 s): the longest run of any task
+  uint32_t reset_cause = 0;   // u8: hal::ResetCause of this boot
   uint32_t mode = 0;          // u8: app::Mode
 };
 // Ours: the ground-command path (DESIGN.md §7: rejections are beaconed),
@@ -342,7 +343,8 @@ inline constexpr FieldSpec<GpsSummary> kGpsFields[] = {
 inline constexpr FieldSpec<HealthSummary> kHealthFields[] = {
     schema::bytes("health.overruns", 0, 2, &HealthSummary::overruns),
     schema::bytes("health.cpu_permille", 2, 2, &HealthSummary::cpu_permille),
-    schema::bytes("health.worst_run_us", 4, 4, &HealthSummary::worst_run_us),
+    schema::bytes("health.worst_run_us", 4, 3, &HealthSummary::worst_run_us),
+    schema::bytes("health.reset_cause", 7, 1, &HealthSummary::reset_cause),
     schema::bytes("health.mode", 8, 1, &HealthSummary::mode),
 };
 inline constexpr FieldSpec<CommandSummary> kCommandFields[] = {

@@ -63,6 +63,7 @@ comms::Beacon BeaconTask::build(uint64_t now_us) const {
     h.overruns = tlm_.total_overruns;
     h.cpu_permille = tlm_.cpu_permille;
     h.worst_run_us = tlm_.worst_run_us;
+    h.reset_cause = tlm_.reset_cause;
     h.mode = static_cast<uint8_t>(modes_.mode());
     b.summary = comms::Summary::of(h);
   } else if (slot == 1) {

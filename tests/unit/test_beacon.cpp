@@ -112,6 +112,7 @@ void expect_beacon(const Beacon& a, const Beacon& e, const Tol& t) {
       EXPECT_EQ(s.health.overruns, x.health.overruns);
       EXPECT_EQ(s.health.cpu_permille, x.health.cpu_permille);
       EXPECT_EQ(s.health.worst_run_us, x.health.worst_run_us);
+      EXPECT_EQ(s.health.reset_cause, x.health.reset_cause);
       EXPECT_EQ(s.health.mode, x.health.mode);
       break;
     case SummaryKind::commands:
@@ -366,10 +367,11 @@ const char* kHealthHex =
     "48"                       // 31 selector 'H'
     "01 02"                    // 32..33 overruns 0x0102 = 258
     "00 15"                    // 34..35 cpu 21 permille
-    "00 00 13 88"              // 36..39 worst run 5000 us
+    "00 13 88"                 // 36..38 worst run 5000 us
+    "01"                       // 39 reset cause 1: power_on
     "01"                       // 40 mode 1: nominal
     "00 00 00"                 // 41 RSSI -137 dBm; 42, 43 zero
-    "df";                      // 44 XOR
+    "de";                      // 44 XOR
 
 Beacon health_expected() {
   Beacon b;
@@ -378,7 +380,7 @@ Beacon health_expected() {
   b.time_ms = 60000;
   b.phase = MissionPhase::cruise;
   b.battery_percent = 50;
-  b.summary = Summary::of(HealthSummary{258, 21, 5000, 1});
+  b.summary = Summary::of(HealthSummary{258, 21, 5000, 1, 1});
   return b;
 }
 
@@ -509,7 +511,7 @@ TEST(BeaconGolden, CommandCountersSaturateAtAByte) {
   h.worst_run_us = 0xFFFFFFFF;
   b.summary = Summary::of(h);
   ASSERT_EQ(encode_beacon(b, out), Status::ok);
-  EXPECT_EQ(hex(out + 32, 9), "ff ff 00 00 ff ff ff ff 00");
+  EXPECT_EQ(hex(out + 32, 9), "ff ff 00 00 ff ff ff 00 00");  // worst run: u24
 }
 
 // ---------------------------------------------------------------------------
@@ -731,7 +733,7 @@ TEST(BeaconRoundTrip, RandomBeaconsWithinScalingResolution) {
       case 4:
         b.summary = Summary::of(HealthSummary{
             static_cast<uint32_t>(u(65535)), static_cast<uint32_t>(u(65535)),
-            static_cast<uint32_t>(u(0xFFFFFFFF)), static_cast<uint32_t>(u(255))});
+            static_cast<uint32_t>(u(0xFFFFFF)), static_cast<uint32_t>(u(255)), static_cast<uint32_t>(u(255))});
         break;
       case 5: {
         CommandSummary c;

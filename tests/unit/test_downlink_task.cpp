@@ -310,6 +310,18 @@ TEST(DownlinkTask, StreamsTheRangeResendsWhatWasLostAndReturnsToNominal) {
   }
   EXPECT_EQ(next, 601u);
   EXPECT_EQ(s.ground.end_packets, 1u);
+  // The 'H' beacons carry this boot's reset cause (issue 5 item 6).
+  bool health_seen = false;
+  for (const auto& f : s.model.transmissions()) {
+    if (f.payload.size() != kBeaconSize || f.payload[0] != kBeaconBroadcast) continue;
+    const auto b = decode_beacon(f.payload.data(), f.payload.size());
+    ASSERT_TRUE(b.ok());
+    if (b.value().summary.kind != SummaryKind::health) continue;
+    health_seen = true;
+    EXPECT_EQ(b.value().summary.health.reset_cause, static_cast<uint32_t>(hal::ResetCause::power_on));
+    EXPECT_EQ(b.value().boot_count, 1u);
+  }
+  EXPECT_TRUE(health_seen);
 }
 
 TEST(DownlinkTask, FilterByTypeAndSequenceAndCoverageFields) {
