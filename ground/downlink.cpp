@@ -198,6 +198,8 @@ void DownlinkSession::on_data(const Bytes& b, uint64_t t_us, std::vector<Json>& 
     }
     if (good) {
       archive_.add_coverage(h.covers_from, h.covers_to);
+      // The start's reply was lost: the END packet says where "everything" ends.
+      if (!target_ && (h.flags & comms::kDownlinkFlagEnd)) target_ = h.covers_to;
       bits_[h.burst] = static_cast<uint16_t>(bits_[h.burst] | (1u << h.index));
     }
   }
@@ -327,8 +329,10 @@ std::string DownlinkSession::summary() const {
   char rate[64];
   std::snprintf(rate, sizeof(rate), "%.1f kbit/s", j["throughput_bps"].get<double>() / 1000.0);
   std::string s = "downlink " + sat_hex(cfg_.satellite_id) + ": ";
-  if (!target_) return s + "no session was accepted; nothing received (" + std::to_string(sessions_.size()) +
-                       " downlink_start sent)";
+  if (!target_)
+    return s + "PARTIAL: the range's end is not known yet (no reply to downlink_start and no END packet " +
+           "received); " + std::to_string(archive_.records().size()) + " records held, " +
+           std::to_string(sessions_.size()) + " downlink_start sent; archive " + archive_.dir();
   s += complete() ? "COMPLETE" : "PARTIAL";
   s += " seq " + std::to_string(cfg_.seq_first) + ".." + std::to_string(*target_) + ": " +
        std::to_string(archive_.records().size()) + " records, " + std::to_string(j["record_bytes"].get<uint64_t>()) +

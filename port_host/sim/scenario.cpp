@@ -224,7 +224,8 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
       const std::string where = "faults[" + std::to_string(k++) + "]";
       if (!f.is_object()) fail(origin, where + " must be an object");
       for (auto it = f.begin(); it != f.end(); ++it) {
-        static const std::set<std::string> fault_keys = {"at_s", "node", "kind", "off_s"};
+        static const std::set<std::string> fault_keys = {"at_s", "node",  "kind",  "off_s",
+                                                         "bus",  "sda",   "pulses", "clear_after_s"};
         if (!fault_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
       }
       Fault fault;
@@ -235,14 +236,41 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
         fail(origin, where + ".node must name a node of the scenario");
       fault.node = f.at("node").get<std::string>();
       fault.kind = f.contains("kind") ? f.at("kind").get<std::string>() : "";
-      if (fault.kind != "power_cut" && fault.kind != "reset")
-        fail(origin, where + ".kind must be \"power_cut\" or \"reset\"");
+      if (fault.kind != "power_cut" && fault.kind != "reset" && fault.kind != "i2c_sda_low")
+        fail(origin, where + ".kind must be \"power_cut\", \"reset\" or \"i2c_sda_low\"");
       if (f.contains("off_s")) {
         if (!f.at("off_s").is_number() || f.at("off_s").get<double>() < 0)
           fail(origin, where + ".off_s must be a non-negative number");
         fault.off_s = f.at("off_s").get<double>();
       }
+      const bool i2c = fault.kind == "i2c_sda_low";
+      for (const char* field : {"bus", "sda", "pulses", "clear_after_s"})
+        if (!i2c && f.contains(field)) fail(origin, where + "." + field + " applies only to kind i2c_sda_low");
+      if (f.contains("bus")) {
+        if (!f.at("bus").is_number_unsigned() || f.at("bus").get<uint32_t>() > 7)
+          fail(origin, where + ".bus must be 0..7");
+        fault.bus = f.at("bus").get<uint32_t>();
+      }
+      if (f.contains("sda")) {
+        fault.sda = f.at("sda").is_string() ? f.at("sda").get<std::string>() : "";
+        if (fault.sda != "latched" && fault.sda != "releasable")
+          fail(origin, where + ".sda must be \"latched\" or \"releasable\"");
+      }
+      if (f.contains("pulses")) {
+        if (!f.at("pulses").is_number_unsigned() || f.at("pulses").get<uint32_t>() < 1 ||
+            f.at("pulses").get<uint32_t>() > 64)
+          fail(origin, where + ".pulses must be 1..64");
+        fault.pulses = f.at("pulses").get<uint32_t>();
+      }
       s.faults.push_back(fault);
+      if (f.contains("clear_after_s")) {
+        if (!f.at("clear_after_s").is_number() || f.at("clear_after_s").get<double>() <= 0)
+          fail(origin, where + ".clear_after_s must be a positive number");
+        Fault release = fault;
+        release.kind = "i2c_sda_release";
+        release.at_s = fault.at_s + f.at("clear_after_s").get<double>();
+        s.faults.push_back(release);
+      }
     }
     std::stable_sort(s.faults.begin(), s.faults.end(),
                      [](const Fault& a, const Fault& b) { return a.at_s < b.at_s; });

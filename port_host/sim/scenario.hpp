@@ -69,12 +69,18 @@ struct GroundStationSpec {
 };
 
 // Something done to a node at a time: power removed (and restored after
-// off_s), or its reset line pulled.
+// off_s), its reset line pulled, or a device holding an I2C bus's SDA low
+// (docs/i2c-fault-isolation.md) until the backend's recovery frees it
+// ("releasable", after `pulses` SCL pulses) or until clear_after_s
+// ("latched": released by a second, internal fault i2c_sda_release).
 struct Fault {
   double at_s = 0;
   std::string node;
-  std::string kind;  // power_cut | reset
+  std::string kind;  // power_cut | reset | i2c_sda_low | i2c_sda_release
   double off_s = 10;
+  uint32_t bus = 0;             // i2c: the node's bus (0: the dosimeter's)
+  std::string sda = "latched";  // i2c_sda_low: latched | releasable
+  uint32_t pulses = 3;          // releasable: SCL pulses until it lets go (1..64)
 };
 
 struct Scenario {

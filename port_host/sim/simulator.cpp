@@ -278,6 +278,17 @@ void Simulator::apply_faults() {
       n.local_us = std::max(n.local_us, now_us_);
       if (f.kind == "reset") {
         restart(n, hal::ResetCause::external, "reset_line");
+      } else if (f.kind == "i2c_sda_low" || f.kind == "i2c_sda_release") {
+        I2cBusModel* bus = n.devices.i2c_bus(static_cast<uint8_t>(f.bus));
+        if (bus == nullptr) {
+          log(n, "fault", "i2c bus=" + std::to_string(f.bus) + " has no device: " + f.kind + " ignored");
+        } else if (f.kind == "i2c_sda_low") {
+          bus->hold_sda_low(f.sda == "releasable" ? SdaFault::releasable : SdaFault::latched, f.pulses);
+          log(n, "fault", "i2c sda_low bus=" + std::to_string(f.bus) + " kind=" + f.sda);
+        } else {
+          bus->clear_sda_fault();
+          log(n, "fault", "i2c sda_released bus=" + std::to_string(f.bus));
+        }
       } else {
         log(n, "power", "off off_s=" + std::to_string(static_cast<uint64_t>(f.off_s)));
         power_off(n, now_us_ + static_cast<uint64_t>(f.off_s * 1e6 + 0.5));
@@ -291,6 +302,8 @@ void Simulator::apply_faults() {
 // mid-operation, its loads go to zero.
 void Simulator::power_off(Node& n, uint64_t back_on_at) {
   if (n.uhf) n.uhf->set_reset_line(n.local_us, false);
+  for (uint8_t b = 0; b < 8; ++b)  // a latched-up device is power-cycled with the board
+    if (I2cBusModel* bus = n.devices.i2c_bus(b)) bus->clear_sda_fault();
   if (n.log_flash) n.log_flash->cut_power_at(n.local_us, SpiNorCutMode::scatter);
   if (n.power) {
     advance_power(n, n.local_us);
@@ -459,7 +472,15 @@ const SimSummary& Simulator::run() {
   summary_.simulated_s = static_cast<double>(end_us_) / 1e6;
   summary_.wall_s = wall_now() - wall_start_;
   summary_.nodes.clear();
-  for (auto& np : nodes_) summary_.nodes.push_back(np->sum);
+  for (auto& np : nodes_) {
+    for (uint8_t b = 0; b < 8; ++b)
+      if (const I2cBusModel* bus = np->devices.i2c_bus(b)) {
+        np->sum.i2c_stuck += bus->stats().stuck;
+        np->sum.i2c_recovery_attempts += bus->stats().recovery_attempts;
+        np->sum.i2c_recoveries += bus->stats().recoveries;
+      }
+    summary_.nodes.push_back(np->sum);
+  }
   log_.close();
   return summary_;
 }

@@ -57,6 +57,9 @@ struct NodeSummary {
   uint32_t radio_rx_crc_errors = 0;
   uint32_t radio_missed = 0;  // reached the chip while it could not take it
   uint32_t radio_not_listening = 0;  // in reach while the radio was not listening (channel)
+  // I2C buses (the bus models): transactions that found SDA held low, and
+  // the backend's recovery attempts and successes.
+  uint64_t i2c_stuck = 0, i2c_recovery_attempts = 0, i2c_recoveries = 0;
   // With a power model: the battery over the run, and brown-outs.
   bool has_power = false;
   double battery_v_min = 0, battery_v_end = 0, soc_end = 0;

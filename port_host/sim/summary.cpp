@@ -101,6 +101,9 @@ std::string summary_json(const SimSummary& s) {
     jn["radio_rx_crc_errors"] = n.radio_rx_crc_errors;
     jn["radio_missed"] = n.radio_missed;
     jn["radio_not_listening"] = n.radio_not_listening;
+    jn["i2c_stuck"] = n.i2c_stuck;
+    jn["i2c_recovery_attempts"] = n.i2c_recovery_attempts;
+    jn["i2c_recoveries"] = n.i2c_recoveries;
     if (n.has_power) {
       jn["battery_v_end"] = n.battery_v_end;
       jn["battery_v_min"] = n.battery_v_min;

@@ -4,7 +4,7 @@ set(RUN ${CMAKE_CURRENT_SOURCE_DIR}/run_scenario.cmake)
 set(OUTS ${CMAKE_CURRENT_BINARY_DIR}/out)
 
 function(swarmsat_sim_test name)
-  cmake_parse_arguments(T "" "SCENARIO;COMPARE_WITH;EXPECT_EXIT" "ARGS;CHECKS;DEPENDS;TWINS" ${ARGN})
+  cmake_parse_arguments(T "" "SCENARIO;COMPARE_WITH;EXPECT_EXIT" "ARGS;CHECKS;DEPENDS;TWINS;LOG_LINES" ${ARGN})
   set(defs -DSIM=${SIM} -DSCENARIO=${T_SCENARIO} -DOUT=${OUTS}/${name})
   if(T_ARGS)
     string(REPLACE ";" "\\;" a "${T_ARGS}")
@@ -17,6 +17,10 @@ function(swarmsat_sim_test name)
   if(T_TWINS)
     string(REPLACE ";" "\\;" w "${T_TWINS}")
     list(APPEND defs "-DTWINS=${w}")
+  endif()
+  if(T_LOG_LINES)
+    string(REPLACE ";" "\\;" l "${T_LOG_LINES}")
+    list(APPEND defs "-DLOG_LINES=${l}")
   endif()
   if(T_COMPARE_WITH)
     list(APPEND defs -DCOMPARE_WITH=${OUTS}/${T_COMPARE_WITH})
@@ -106,6 +110,17 @@ add_test(NAME sim_vr3x_downlink
           ${PROJECT_SOURCE_DIR}/tests/keys/test-command.key stanford littlefoot 58 86400 4000
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(sim_vr3x_downlink PROPERTIES TIMEOUT 900)
+
+# Issue 5 item 6, end to end: the dosimeter's bus held low by a latched-up
+# device for 20 min (then power-cycled), and a releasable glitch later: the
+# dosimeter is backed off and isolated, the rest of the satellite runs on
+# time, readings resume after the release; the releasable one is freed by
+# the backend's recovery without a failed reading.
+swarmsat_sim_test(sim_i2c_stuck SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/i2c_stuck.json
+  CHECKS "sat:exit_code:EQ:0" "sat:heartbeats:EQ:61" "sat:i2c_stuck:GE:5" "sat:i2c_recovery_attempts:GE:5"
+         "sat:i2c_recoveries:GE:1" "sat:tasks.heartbeat.overruns:EQ:0" "sat:tasks.dosimeter.overruns:EQ:0"
+  LOG_LINES "sat fault i2c sda_low bus=0 kind=latched" "DOSIMETER node=sat event=isolated"
+            "sat fault i2c sda_released bus=0" "DOSIMETER node=sat event=recovered")
 
 # Radios that hear each other while the others run ahead: every window hears
 # the next slot's beacon; strict lockstep must give the very same log.

@@ -4,6 +4,7 @@
 #   [-DEXPECT_EXIT=0]
 #   [-DCHECKS="node:field:op:value;..."]  op is EQ, GE or LE on summary.json fields
 #   [-DTWINS="a=b;..."]     nodes a and b must log the same console lines (names aside)
+#   [-DLOG_LINES="regex;..."]  each must match at least one line of events.log
 #   [-DTIMEOUT=seconds]
 if(NOT DEFINED EXPECT_EXIT)
   set(EXPECT_EXIT 0)
@@ -55,6 +56,23 @@ if(DEFINED CHECKS)
     if(NOT found)
       message(FATAL_ERROR "no node '${node}' in ${OUT}/summary.json")
     endif()
+  endforeach()
+endif()
+
+if(DEFINED LOG_LINES)
+  file(STRINGS ${OUT}/events.log log_lines)
+  foreach(pattern IN LISTS LOG_LINES)
+    set(hit FALSE)
+    foreach(line IN LISTS log_lines)
+      if(line MATCHES "${pattern}")
+        set(hit TRUE)
+        break()
+      endif()
+    endforeach()
+    if(NOT hit)
+      message(FATAL_ERROR "no line of ${OUT}/events.log matches '${pattern}'")
+    endif()
+    message("events.log has '${pattern}'")
   endforeach()
 endif()
 
