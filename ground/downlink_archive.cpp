@@ -85,7 +85,8 @@ DownlinkArchive::DownlinkArchive(std::string dir) : dir_(std::move(dir)) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream ls(line);
     uint64_t a = 0, b = 0;
-    if (!(ls >> a >> b) || a > b || b > 0xFFFFFFFFu)
+    // Two numbers and nothing after them (trailing whitespace, a CR, is fine).
+    if (!(ls >> a >> b) || !(ls >> std::ws).eof() || a > b || b > 0xFFFFFFFFu)
       throw InputError(dir_ + "/coverage.txt:" + std::to_string(n) + ": not 'FROM TO'");
     coverage_.add(static_cast<uint32_t>(a), static_cast<uint32_t>(b));
   }
