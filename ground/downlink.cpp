@@ -198,6 +198,9 @@ void DownlinkSession::on_data(const Bytes& b, uint64_t t_us, std::vector<Json>& 
     }
     if (good) {
       archive_.add_coverage(h.covers_from, h.covers_to);
+      // The reply (which carries the newest sequence) was lost: the end of
+      // the range says where "everything" ends just as well.
+      if (!target_ && (h.flags & comms::kDownlinkFlagEnd)) target_ = h.covers_to;
       bits_[h.burst] = static_cast<uint16_t>(bits_[h.burst] | (1u << h.index));
     }
   }
@@ -327,14 +330,18 @@ std::string DownlinkSession::summary() const {
   char rate[64];
   std::snprintf(rate, sizeof(rate), "%.1f kbit/s", j["throughput_bps"].get<double>() / 1000.0);
   std::string s = "downlink " + sat_hex(cfg_.satellite_id) + ": ";
-  if (!target_) return s + "no session was accepted; nothing received (" + std::to_string(sessions_.size()) +
-                       " downlink_start sent)";
+  if (!target_ && !any_data_)
+    return s + "no session was accepted; nothing received (" + std::to_string(sessions_.size()) +
+           " downlink_start sent)";
   s += complete() ? "COMPLETE" : "PARTIAL";
-  s += " seq " + std::to_string(cfg_.seq_first) + ".." + std::to_string(*target_) + ": " +
+  s += " seq " + std::to_string(cfg_.seq_first) + ".." + (target_ ? std::to_string(*target_) : "?") + ": " +
        std::to_string(archive_.records().size()) + " records, " + std::to_string(j["record_bytes"].get<uint64_t>()) +
        " bytes, in " + std::to_string(passes_) + " pass(es), " + std::to_string(sessions_.size()) + " session(s), " +
        rate;
-  if (!complete()) s += "; missing seq " + ranges_text(archive_.coverage().missing(cfg_.seq_first, *target_));
+  if (!target_)
+    s += "; the range's last sequence is unknown (no reply to downlink_start and no end of range heard)";
+  else if (!complete())
+    s += "; missing seq " + ranges_text(archive_.coverage().missing(cfg_.seq_first, *target_));
   if (archive_.conflicts()) s += "; " + std::to_string(archive_.conflicts()) + " conflicting records refused";
   return s + "; archive " + archive_.dir();
 }

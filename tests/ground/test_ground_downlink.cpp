@@ -767,6 +767,66 @@ TEST_F(GroundDownlinkSession, MaxSessionsBoundsTheStarts) {
   EXPECT_EQ(s->sessions().size(), 2u);
 }
 
+TEST_F(GroundDownlinkSession, BadRecordsConflictsAndALostReply) {
+  make();
+  const uint32_t ses = start(200, 1, 0xFFFFFFFFu);
+  // The reply is lost; a poll says the session started: acknowledged (nothing yet).
+  comms::DownlinkAck a = sat.ack(s->handle(rx(us(201), sat.poll(ses, 0, 2))));
+  EXPECT_EQ(a.session, ses);
+  EXPECT_EQ(a.bitmap, 0u);
+  EXPECT_TRUE(s->sessions()[0].accepted);
+
+  // A record outside the packet's coverage makes the packet bad.
+  EXPECT_TRUE(only_done(s->handle(rx(us(202), sat.data(ses, 1, 0, 2, 1, 2, sat.recs(1, 3))))));
+  // Trailing bytes that are not a record: bad too.
+  Bytes tail = sat.data(ses, 1, 1, 2, 1, 3, sat.recs(1, 3));
+  tail.insert(tail.end(), {0xA1, 0x00});
+  a = sat.ack(s->handle(rx(us(203), tail)));
+  EXPECT_EQ(a.bitmap, 0u);
+  EXPECT_TRUE(s->archive().records().empty());
+  EXPECT_EQ(s->sessions()[0].bad_packets, 2u);
+
+  // Records 1..3 whole; then a packet with another record under sequence 3:
+  // refused, counted, not acknowledged, what we had kept.
+  a = sat.ack(s->handle(rx(us(204), sat.data(ses, 2, 0, 1, 1, 3, sat.recs(1, 3)))));
+  EXPECT_EQ(a.bitmap, 1u);
+  a = sat.ack(s->handle(rx(us(205), sat.data(ses, 3, 0, 1, 3, 4, {record(1, 3, 1, {}), gps(4)}))));
+  EXPECT_EQ(a.bitmap, 0u);
+  EXPECT_EQ(s->archive().conflicts(), 1u);
+  EXPECT_EQ(s->archive().records().at(3), gps(3));
+  // The packet's other, CRC-good record is kept (unlike a packet with a bad
+  // CRC, nothing of which is taken), but not its coverage.
+  EXPECT_EQ(s->archive().records().at(4), gps(4));
+  EXPECT_EQ(s->archive().coverage().missing(1, 4), (Gaps{{4, 4}}));
+
+  // The station refusing a frame: no answer, an action error.
+  EXPECT_TRUE(s->handle({{"type", "refused"}, {"id", 2}, {"reason", "queue_full"}}).empty());
+  EXPECT_EQ(s->action_errors(), 1);
+  EXPECT_NE(err.str().find("queue_full"), std::string::npos) << err.str();
+  s->handle({{"type", "end"}, {"t_us", us(400)}});
+  // The reply was never heard and no end of range came: the target is unknown,
+  // which the summary says instead of "nothing received".
+  EXPECT_FALSE(s->target_last().has_value());
+  EXPECT_FALSE(s->complete());
+  const std::string sum = s->summary();
+  EXPECT_NE(sum.find("PARTIAL seq 1..?: 4 records"), std::string::npos) << sum;
+  EXPECT_NE(sum.find("last sequence is unknown"), std::string::npos) << sum;
+  EXPECT_NE(sum.find("1 conflicting records refused"), std::string::npos) << sum;
+}
+
+TEST_F(GroundDownlinkSession, WithoutTheReplyTheEndOfRangeSetsTheTarget) {
+  make();
+  const uint32_t ses = start(200, 1, 0xFFFFFFFFu);
+  s->handle(rx(us(202), sat.data(ses, 0, 0, 2, 1, 3, sat.recs(1, 3))));
+  sat.ack(s->handle(
+      rx(us(203), sat.data(ses, 0, 1, 2, 4, 6, sat.recs(4, 6), comms::kDownlinkFlagEnd))));
+  EXPECT_EQ(s->target_last(), 6u);
+  EXPECT_TRUE(s->complete());
+  s->handle({{"type", "end"}, {"t_us", us(400)}});
+  EXPECT_NE(s->summary().find("COMPLETE seq 1..6: 6 records"), std::string::npos) << s->summary();
+  EXPECT_EQ(Json::parse(read_file(dir.file("archive/summary.json")))["seq_last"], 6);
+}
+
 // ------------------------------------------------------------------ the CLI
 
 TEST(GroundDownlinkCli, MissingRequiredOptionsAndBadRangesAreUsageErrors) {
