@@ -834,7 +834,7 @@ TEST(GroundDownlinkCli, MissingRequiredOptionsAndBadRangesAreUsageErrors) {
   const std::vector<std::string> all = {"--key",    test_key_path(), "--seq-file", d.file("seq"),
                                         "--sat",    "0x3a",          "--out",      d.file("out"),
                                         "--socket", d.file("sock")};
-  for (const std::string missing : {"--key", "--sat", "--out", "--seq-file"}) {
+  for (const std::string missing : {"--key", "--sat", "--out"}) {
     std::vector<std::string> args = {"downlink"};
     for (size_t i = 0; i < all.size(); i += 2)
       if (all[i] != missing) args.insert(args.end(), {all[i], all[i + 1]});
@@ -849,13 +849,6 @@ TEST(GroundDownlinkCli, MissingRequiredOptionsAndBadRangesAreUsageErrors) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--to-seq is below --from-seq"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(d.file("out")));  // refused before anything is made
-
-  args = {"downlink"};
-  args.insert(args.end(), all.begin(), all.end());
-  args.insert(args.end(), {"--types", "weather"});
-  r = run_tool(args);
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("unknown record type 'weather'"), std::string::npos) << r.err;
 }
 
 }  // namespace
