@@ -177,11 +177,8 @@ void BeaconTask::finish_reply(const core::RunContext& ctx) {
   const Status s = radio_.finish_tx();
   if (s == Status::busy) {
     // Woken before TxDone: wait again, bounded by the driver's TX deadline.
-    if (ctx.reason != core::Wake::periodic) {
-      const uint64_t deadline = radio_.tx_deadline_us();
-      sched_.wait_event(id_, radio_.dio0_event(),
-                        deadline > ctx.now_us ? static_cast<uint32_t>(deadline - ctx.now_us) : 1);
-    }
+    if (ctx.reason != core::Wake::periodic)
+      sched_.wait_event(id_, radio_.dio0_event(), radio_.tx_wait_left_us(ctx.now_us));
     return;
   }
   if (s == Status::ok) {

@@ -124,6 +124,12 @@ class Sx1276 {
   // How long the caller should wait for DIO0 after start_tx (ToA + margin).
   uint32_t tx_timeout_us() const { return tx_timeout_us_; }
   uint64_t tx_deadline_us() const { return tx_start_us_ + tx_timeout_us_; }
+  // What is left of that wait at now_us (at least 1 us): for a task woken
+  // before TxDone that must wait again, never past the deadline.
+  uint32_t tx_wait_left_us(uint64_t now_us) const {
+    const uint64_t d = tx_deadline_us();
+    return d > now_us ? static_cast<uint32_t>(d - now_us) : 1;
+  }
   // Bounded blocking variant for self-tests: waits for DIO0 at most until
   // the deadline, then finish_tx().
   Status poll_tx_done();
