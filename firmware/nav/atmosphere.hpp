@@ -1,0 +1,13 @@
+// Atmospheric density for the on-board drag term: the piecewise exponential
+// model of Vallado's table (the Browne thesis' Table 4), with the 130 km
+// base density corrected to 8.484e-9 kg/m^3 (the digest's §9.10: the bands
+// then join within 0.15 %). Altitude above a spherical Earth.
+#pragma once
+
+namespace swarmsat::nav {
+
+// kg/m^3 at altitude h_m (metres); 0 below 0 m handled as sea level, above
+// 1000 km the last band continues.
+double exponential_density(double h_m);
+
+}  // namespace swarmsat::nav

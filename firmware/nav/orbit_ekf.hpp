@@ -1,0 +1,106 @@
+// The on-board orbit determination filter (issue 6 item 4, DESIGN.md §8):
+// an extended Kalman filter on position, velocity, the drag parameter B and
+// the SRP parameter C_srp, fed by GPS fixes one scalar at a time with
+// innovation gating. The state itself is held in double (a LEO position
+// needs it: float32 resolves only ~0.5 m at 7000 km) and propagated with
+// RK4 through the full double-precision force model; the covariance, which
+// only ever holds small numbers, is kept in T: float on the Cortex-M4F's
+// FPU, double for the host oracle of the same filter (OrbitEkf<double>).
+// The thesis' mu and J2 states are dropped (docs/navigation.md says why).
+//
+// Covariance propagation uses the state transition matrix to second order
+// in the step: with the gravity gradient G (two-body; J2's is 1e-3 of it)
+// and the parameters' acceleration columns aB, aC,
+//   Phi_rr = Phi_vv = I + G dt^2/2, Phi_rv = I dt, Phi_vr = G dt,
+//   Phi_rB = aB dt^2/2, Phi_vB = aB dt (likewise C), parameters: identity,
+// so P <- Phi P Phi^T + Q dt. Over a 1 s GPS interval the neglected terms are
+// ~(G dt^2)^2 ~ 1e-12. Updates: y = z_i - x_i, S = P_ii + R_i, rejected when
+// y^2 > gate^2 S; otherwise x += P_i y / S and P -= P_i P_i^T / S (the
+// symmetric rank-one form: P stays symmetric by construction; the diagonal is
+// kept positive).
+#pragma once
+#include <cstdint>
+
+#include "firmware/nav/force_model.hpp"
+#include "firmware/nav/vec3.hpp"
+
+namespace swarmsat::nav {
+
+struct EkfConfig {
+  // GPS noise, 1 sigma (the thesis' 10 m / 1 m/s case by default).
+  double sigma_pos_m = 10.0;
+  double sigma_vel_mps = 1.0;
+  // Process noise spectral densities (variance per second of propagation).
+  // Tuned on same-model truth (tests/unit/test_orbit_ekf.cpp: 10x below
+  // the raw fixes, B converging); to be revisited against the simulator's
+  // high-fidelity truth, whose model error asks for more.
+  double q_pos = 1e-6;    // m^2/s
+  double q_vel = 1e-8;    // (m/s)^2/s
+  double q_drag = 1e-12;  // (m^2/kg)^2/s
+  double q_srp = 1e-20;   // (m/s^2)^2/s
+  // Initial uncertainty of the parameters, 1 sigma.
+  double sigma0_drag = 0.01;   // m^2/kg
+  double sigma0_srp = 5e-8;    // m/s^2
+  // Initial uncertainty of a velocity the first fix does not give.
+  double sigma0_vel_no_fix = 50.0;  // m/s
+  double gate_sigma = 5.0;          // innovation gate
+  double max_step_s = 10.0;         // RK4 step limit when coasting over a gap
+  ForceParams params0{0.01, 5e-8};  // a priori B and C_srp
+  ForceTerms terms{};
+};
+
+struct EkfStats {
+  uint32_t steps = 0;       // RK4 steps
+  uint32_t updates = 0;     // scalar measurements applied
+  uint32_t rejected = 0;    // scalar measurements gated out
+  uint32_t clamped = 0;     // covariance diagonal or parameter clamped
+};
+
+template <class T>
+class OrbitEkf {
+ public:
+  static constexpr int kN = 8;  // x y z vx vy vz B C_srp
+
+  explicit OrbitEkf(const EkfConfig& cfg = {}) : cfg_(cfg) {}
+
+  // Starts from a fix (inertial frame). Without a velocity the filter
+  // starts from v_guess (e.g. a circular-orbit velocity) with a wide sigma.
+  void initialise(double t_s, const Vec3& r, const Vec3& v, bool has_velocity);
+  bool initialised() const { return init_; }
+
+  // Propagates state and covariance to t_s (steps of at most max_step_s).
+  // env: the Sun and Moon at about that time.
+  void predict_to(double t_s, const ForceEnv& env);
+
+  // One fix at the filter's time (inertial): position always, velocity when
+  // v is not null. Returns the number of scalar measurements applied.
+  int update(const Vec3& r, const Vec3* v);
+
+  double time_s() const { return t_; }
+  const Vec3& position() const { return r_; }
+  const Vec3& velocity() const { return v_; }
+  const ForceParams& params() const { return p_; }
+  T covariance(int i, int j) const { return P_[i][j]; }
+  const EkfStats& stats() const { return stats_; }
+  const EkfConfig& config() const { return cfg_; }
+
+ private:
+  void step(double dt, const ForceEnv& env);
+  void propagate_covariance(double dt, const Acceleration& a);
+  bool scalar_update(int i, double z, double variance);
+  double state(int i) const;
+  void correct(int i, double dx);
+
+  EkfConfig cfg_;
+  bool init_ = false;
+  double t_ = 0;
+  Vec3 r_, v_;
+  ForceParams p_;
+  T P_[kN][kN] = {};
+  EkfStats stats_;
+};
+
+extern template class OrbitEkf<float>;
+extern template class OrbitEkf<double>;
+
+}  // namespace swarmsat::nav

@@ -1,0 +1,4 @@
+# Unit tests of the on-board navigation (issue 6 item 4, firmware/nav): the
+# force model's pieces, time and frames, and the orbit EKF (float against its
+# double oracle) on same-model truth. Included from tests/unit/CMakeLists.txt.
+swarmsat_unit_test(test_orbit_ekf LIBS swarmsat_firmware)
