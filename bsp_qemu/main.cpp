@@ -6,6 +6,8 @@
 //   sim <prefix>      join a simulator run over <prefix>.g2s / <prefix>.s2g
 //   fault             read an unmapped address: proves the fault handler (91)
 //   invariant         break an invariant: proves invariant_failed (92)
+//   ekf-bench N       N steps of the orbit EKF (nav::run_ekf_benchmark), for
+//                     counting instructions per step (bench/run-ekf-insns)
 //
 // UART0 is QEMU's stdio. In sim mode the firmware's console goes over the
 // wire (port 0) and UART0 carries only this port's own diagnostics.
@@ -25,6 +27,7 @@
 #include "firmware/app/selftest.hpp"
 #include "firmware/core/invariant.hpp"
 #include "firmware/core/line_writer.hpp"
+#include "firmware/nav/ekf_benchmark.hpp"
 #include "hal/wire/codec.hpp"
 #include "hal/wire/link.hpp"
 
@@ -47,7 +50,7 @@ int usage(hal::Uart& uart, const Command& cmd) {
   LineWriter<160> w;
   w.str("USAGE unknown command '").str(cmd.mode);
   if (*cmd.args) w.ch(' ').str(cmd.args);
-  w.str("'; modes: selftest [fault] | sim <prefix> | fault | invariant");
+  w.str("'; modes: selftest [fault] | sim <prefix> | fault | invariant | ekf-bench N");
   print(uart, w);
   return kExitUsage;
 }
@@ -158,6 +161,15 @@ int main() {
   }
   if (equal(cmd.mode, "sim") && *cmd.args) return run_sim_mode(uart0, cmd.args);
   if (equal(cmd.mode, "fault")) run_fault_mode();
+  if (equal(cmd.mode, "ekf-bench")) {
+    uint32_t n = 0;
+    for (const char* p = cmd.args; *p >= '0' && *p <= '9' && n < 100000000u; ++p) n = n * 10 + static_cast<uint32_t>(*p - '0');
+    const double sum = swarmsat::nav::run_ekf_benchmark(n);
+    swarmsat::LineWriter<96> w;
+    w.str("EKF-BENCH").kv("steps", n).str(" checksum=").fixed(static_cast<int64_t>(sum * 1000.0), 3);
+    print(uart0, w);
+    return kExitOk;
+  }
   if (equal(cmd.mode, "invariant")) {
     const volatile bool holds = false;  // opaque to the compiler
     SWARMSAT_INVARIANT(holds);

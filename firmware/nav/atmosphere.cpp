@@ -21,11 +21,16 @@ constexpr int kBandCount = sizeof(kBands) / sizeof(kBands[0]);
 
 }  // namespace
 
-double exponential_density(double h_m) {
-  const double h_km = h_m < 0 ? 0 : h_m / 1000.0;
+template <class S>
+S exponential_density(S h_m) {
+  const S h_km = h_m < 0 ? S{0} : h_m / S{1000};
   int i = kBandCount - 1;
-  while (i > 0 && h_km < kBands[i].h0_km) --i;
-  return kBands[i].rho0 * std::exp(-(h_km - kBands[i].h0_km) / kBands[i].scale_km);
+  while (i > 0 && h_km < static_cast<S>(kBands[i].h0_km)) --i;
+  return static_cast<S>(kBands[i].rho0) *
+         std::exp(-(h_km - static_cast<S>(kBands[i].h0_km)) / static_cast<S>(kBands[i].scale_km));
 }
+
+template float exponential_density<float>(float);
+template double exponential_density<double>(double);
 
 }  // namespace swarmsat::nav

@@ -6,8 +6,13 @@
 
 namespace swarmsat::nav {
 
-// kg/m^3 at altitude h_m (metres); 0 below 0 m handled as sea level, above
-// 1000 km the last band continues.
-double exponential_density(double h_m);
+// kg/m^3 at altitude h_m (metres); below 0 m as at sea level, above
+// 1000 km the last band continues. In S (float on board: the density is
+// only known to tens of percent anyway).
+template <class S>
+S exponential_density(S h_m);
+
+extern template float exponential_density<float>(float);
+extern template double exponential_density<double>(double);
 
 }  // namespace swarmsat::nav

@@ -2,8 +2,15 @@
 // §1.7 of the digest, with its errata §9 applied): two-body, J2, drag with a
 // co-rotating exponential atmosphere, solar radiation pressure off in a
 // cylindrical Earth shadow, and the Sun and Moon as point masses with the
-// indirect term. Double precision throughout: it works on absolute
-// positions (DESIGN.md §8). docs/navigation.md.
+// indirect term. docs/navigation.md.
+//
+// Split for the integrator: central_gravity() (two-body + J2, the fast part,
+// evaluated at every Runge-Kutta stage) and perturbations() (drag, SRP,
+// third bodies: ~1e-5 of it and slowly varying, evaluated once per step).
+// Templated on the scalar: float on the Cortex-M4F's FPU (an acceleration
+// needs only ~1e-7 relative accuracy over a 1 s step; the position it is
+// evaluated at may be rounded to float's 0.5 m), double for the oracle and
+// for truth. The absolute state stays double in the filter either way.
 #pragma once
 #include "firmware/nav/vec3.hpp"
 
@@ -29,19 +36,43 @@ struct ForceTerms {
   bool third_bodies = true;
 };
 
-// The acceleration and what the filter needs of it: the drag and SRP
-// accelerations per unit of their parameter (d a / d B, d a / d C_srp).
+template <class S>
+struct Perturbation {
+  V3<S> total;       // drag + SRP + third bodies with the given parameters
+  V3<S> per_drag_b;  // d a / d B
+  V3<S> per_srp_c;   // d a / d C_srp
+  bool sunlit = true;
+};
+
+// Two-body + J2 (when j2) at r (inertial, m).
+template <class S>
+V3<S> central_gravity(const V3<S>& r, bool j2);
+
+template <class S>
+Perturbation<S> perturbations(const V3<S>& r, const V3<S>& v, const ForceParams& p, const ForceEnv& env,
+                              const ForceTerms& terms);
+
+// The whole acceleration in double (truth, tests).
 struct Acceleration {
   Vec3 total;
   Vec3 per_drag_b;
   Vec3 per_srp_c;
   bool sunlit = true;
 };
-
 Acceleration acceleration(const Vec3& r, const Vec3& v, const ForceParams& p, const ForceEnv& env,
                           const ForceTerms& terms = {});
 
 // True when r (inertial, m) is outside the Earth's cylindrical shadow.
-bool sunlit(const Vec3& r, const Vec3& sun);
+template <class S>
+bool sunlit(const V3<S>& r, const V3<S>& sun);
+
+extern template V3<float> central_gravity<float>(const V3<float>&, bool);
+extern template V3<double> central_gravity<double>(const V3<double>&, bool);
+extern template Perturbation<float> perturbations<float>(const V3<float>&, const V3<float>&, const ForceParams&,
+                                                        const ForceEnv&, const ForceTerms&);
+extern template Perturbation<double> perturbations<double>(const V3<double>&, const V3<double>&,
+                                                          const ForceParams&, const ForceEnv&, const ForceTerms&);
+extern template bool sunlit<float>(const V3<float>&, const V3<float>&);
+extern template bool sunlit<double>(const V3<double>&, const V3<double>&);
 
 }  // namespace swarmsat::nav

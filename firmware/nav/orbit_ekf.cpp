@@ -5,14 +5,6 @@
 #include "firmware/nav/constants.hpp"
 
 namespace swarmsat::nav {
-namespace {
-
-struct Deriv {
-  Vec3 dr, dv;
-};
-
-}  // namespace
-
 template <class T>
 void OrbitEkf<T>::initialise(double t_s, const Vec3& r, const Vec3& v, bool has_velocity) {
   t_ = t_s;
@@ -33,43 +25,52 @@ void OrbitEkf<T>::initialise(double t_s, const Vec3& r, const Vec3& v, bool has_
 
 template <class T>
 void OrbitEkf<T>::step(double dt, const ForceEnv& env) {
-  // Classical RK4 on (r, v) in double (the digest's §9.11: weights 1/6, 1/3, 1/3, 1/6).
-  const Acceleration a1 = acceleration(r_, v_, p_, env, cfg_.terms);
-  const Deriv k1{v_, a1.total};
-  const Vec3 r2 = r_ + k1.dr * (dt / 2), v2 = v_ + k1.dv * (dt / 2);
-  const Deriv k2{v2, acceleration(r2, v2, p_, env, cfg_.terms).total};
-  const Vec3 r3 = r_ + k2.dr * (dt / 2), v3 = v_ + k2.dv * (dt / 2);
-  const Deriv k3{v3, acceleration(r3, v3, p_, env, cfg_.terms).total};
-  const Vec3 r4 = r_ + k3.dr * dt, v4 = v_ + k3.dv * dt;
-  const Deriv k4{v4, acceleration(r4, v4, p_, env, cfg_.terms).total};
-  propagate_covariance(dt, a1);
-  r_ += (k1.dr + k2.dr * 2.0 + k3.dr * 2.0 + k4.dr) * (dt / 6);
-  v_ += (k1.dv + k2.dv * 2.0 + k3.dv * 2.0 + k4.dv) * (dt / 6);
+  // Classical RK4 (the digest's §9.11: weights 1/6, 1/3, 1/3, 1/6) on
+  // (r, v): the stage accelerations in T (central gravity at each stage, the
+  // perturbations once per step), the state's sums in double:
+  //   r1 = r + dt v + dt^2/6 (a1 + a2 + a3),  v1 = v + dt/6 (a1 + 2 a2 + 2 a3 + a4).
+  using V = V3<T>;
+  const V r0 = r_.template as<T>(), v0 = v_.template as<T>();
+  const Perturbation<T> pert = perturbations<T>(r0, v0, p_, env, cfg_.terms);
+  const bool j2 = cfg_.terms.j2;
+  const T h = static_cast<T>(dt), h2 = h / 2;
+  const V a1 = central_gravity<T>(r0, j2) + pert.total;
+  const V v2 = v0 + a1 * h2;
+  const V a2 = central_gravity<T>(r0 + v0 * h2, j2) + pert.total;
+  const V v3 = v0 + a2 * h2;
+  const V a3 = central_gravity<T>(r0 + v2 * h2, j2) + pert.total;
+  const V a4 = central_gravity<T>(r0 + v3 * h, j2) + pert.total;
+  propagate_covariance(dt, r0, pert);
+  const Vec3 sr = (a1 + a2 + a3).template as<double>();
+  const Vec3 sv = (a1 + (a2 + a3) * T{2} + a4).template as<double>();
+  r_ += v_ * dt + sr * (dt * dt / 6);
+  v_ += sv * (dt / 6);
   t_ += dt;
   ++stats_.steps;
 }
 
 template <class T>
-void OrbitEkf<T>::propagate_covariance(double dt, const Acceleration& a) {
+void OrbitEkf<T>::propagate_covariance(double dt, const V3<T>& r, const Perturbation<T>& a) {
   // Phi (see the header), in T.
   T phi[kN][kN] = {};
-  const double r2 = dot(r_, r_);
-  const double rn = std::sqrt(r2);
-  const double k = kMuEarth / (r2 * rn);
-  const double u[3] = {r_.x / rn, r_.y / rn, r_.z / rn};
-  const double h = dt * dt / 2;
+  const T r2 = dot(r, r);
+  const T rn = std::sqrt(r2);
+  const T k = static_cast<T>(kMuEarth) / (r2 * rn);
+  const T u[3] = {r.x / rn, r.y / rn, r.z / rn};
+  const T tdt = static_cast<T>(dt);
+  const T h = tdt * tdt / 2;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      const double g = k * (3 * u[i] * u[j] - (i == j ? 1.0 : 0.0));  // the gravity gradient
-      phi[i][j] = static_cast<T>((i == j ? 1.0 : 0.0) + g * h);
-      phi[3 + i][j] = static_cast<T>(g * dt);
-      phi[3 + i][3 + j] = static_cast<T>((i == j ? 1.0 : 0.0) + g * h);
+      const T g = k * (3 * u[i] * u[j] - (i == j ? T{1} : T{0}));  // the gravity gradient
+      phi[i][j] = (i == j ? T{1} : T{0}) + g * h;
+      phi[3 + i][j] = g * tdt;
+      phi[3 + i][3 + j] = (i == j ? T{1} : T{0}) + g * h;
     }
-    phi[i][3 + i] = static_cast<T>(dt);
-    phi[i][6] = static_cast<T>(a.per_drag_b[i] * h);
-    phi[3 + i][6] = static_cast<T>(a.per_drag_b[i] * dt);
-    phi[i][7] = static_cast<T>(a.per_srp_c[i] * h);
-    phi[3 + i][7] = static_cast<T>(a.per_srp_c[i] * dt);
+    phi[i][3 + i] = tdt;
+    phi[i][6] = a.per_drag_b[i] * h;
+    phi[3 + i][6] = a.per_drag_b[i] * tdt;
+    phi[i][7] = a.per_srp_c[i] * h;
+    phi[3 + i][7] = a.per_srp_c[i] * tdt;
   }
   phi[6][6] = 1;
   phi[7][7] = 1;
@@ -127,19 +128,24 @@ void OrbitEkf<T>::correct(int i, double dx) {
   }
 }
 
+// One scalar measurement. `y` is its innovation against the state before
+// this fix, in T (formed in double: two absolute quantities); dx holds the
+// corrections of the fix's earlier scalars, applied to the double state
+// once at the end of the fix (so a scalar costs no double arithmetic).
 template <class T>
-bool OrbitEkf<T>::scalar_update(int i, double z, double variance) {
-  const double y = z - state(i);  // in double: both are absolute
-  const T s = P_[i][i] + static_cast<T>(variance);
-  if (!(s > 0) || y * y > cfg_.gate_sigma * cfg_.gate_sigma * static_cast<double>(s)) {
+bool OrbitEkf<T>::scalar_update(int i, T y0, T variance, T* dx) {
+  const T y = y0 - dx[i];
+  const T s = P_[i][i] + variance;
+  const T gate = static_cast<T>(cfg_.gate_sigma);
+  if (!(s > 0) || y * y > gate * gate * s) {
     ++stats_.rejected;
     return false;
   }
   T c[kN];
   for (int j = 0; j < kN; ++j) c[j] = P_[j][i];
   const T inv_s = static_cast<T>(1) / s;
-  const T ty = static_cast<T>(y);
-  for (int j = 0; j < kN; ++j) correct(j, static_cast<double>(c[j] * inv_s * ty));
+  const T gain = y * inv_s;
+  for (int j = 0; j < kN; ++j) dx[j] += c[j] * gain;
   for (int j = 0; j < kN; ++j) {
     const T kj = c[j] * inv_s;
     for (int l = j; l < kN; ++l) {
@@ -162,12 +168,14 @@ template <class T>
 int OrbitEkf<T>::update(const Vec3& r, const Vec3* v) {
   if (!init_) return 0;
   int n = 0;
-  const double rp = cfg_.sigma_pos_m * cfg_.sigma_pos_m;
-  for (int i = 0; i < 3; ++i) n += scalar_update(i, r[i], rp) ? 1 : 0;
+  T dx[kN] = {};
+  const T rp = static_cast<T>(cfg_.sigma_pos_m * cfg_.sigma_pos_m);
+  for (int i = 0; i < 3; ++i) n += scalar_update(i, static_cast<T>(r[i] - r_[i]), rp, dx) ? 1 : 0;
   if (v != nullptr) {
-    const double rv = cfg_.sigma_vel_mps * cfg_.sigma_vel_mps;
-    for (int i = 0; i < 3; ++i) n += scalar_update(3 + i, (*v)[i], rv) ? 1 : 0;
+    const T rv = static_cast<T>(cfg_.sigma_vel_mps * cfg_.sigma_vel_mps);
+    for (int i = 0; i < 3; ++i) n += scalar_update(3 + i, static_cast<T>((*v)[i] - v_[i]), rv, dx) ? 1 : 0;
   }
+  for (int j = 0; j < kN; ++j) correct(j, static_cast<double>(dx[j]));
   if (p_.drag_b < 0) {  // a negative drag parameter is unphysical
     p_.drag_b = 0;
     ++stats_.clamped;

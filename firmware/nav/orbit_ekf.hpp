@@ -3,9 +3,9 @@
 // the SRP parameter C_srp, fed by GPS fixes one scalar at a time with
 // innovation gating. The state itself is held in double (a LEO position
 // needs it: float32 resolves only ~0.5 m at 7000 km) and propagated with
-// RK4 through the full double-precision force model; the covariance, which
-// only ever holds small numbers, is kept in T: float on the Cortex-M4F's
-// FPU, double for the host oracle of the same filter (OrbitEkf<double>).
+// RK4 whose stage accelerations, and the covariance, which only ever holds
+// small numbers, are in T: float on the Cortex-M4F's FPU, double for the
+// host oracle of the same filter (OrbitEkf<double>).
 // The thesis' mu and J2 states are dropped (docs/navigation.md says why).
 //
 // Covariance propagation uses the state transition matrix to second order
@@ -14,10 +14,11 @@
 //   Phi_rr = Phi_vv = I + G dt^2/2, Phi_rv = I dt, Phi_vr = G dt,
 //   Phi_rB = aB dt^2/2, Phi_vB = aB dt (likewise C), parameters: identity,
 // so P <- Phi P Phi^T + Q dt. Over a 1 s GPS interval the neglected terms are
-// ~(G dt^2)^2 ~ 1e-12. Updates: y = z_i - x_i, S = P_ii + R_i, rejected when
-// y^2 > gate^2 S; otherwise x += P_i y / S and P -= P_i P_i^T / S (the
-// symmetric rank-one form: P stays symmetric by construction; the diagonal is
-// kept positive).
+// ~(G dt^2)^2 ~ 1e-12. Updates: y = z_i - x_i (in double, then T), S =
+// P_ii + R_i, rejected when y^2 > gate^2 S; otherwise dx += P_i y / S and
+// P -= P_i P_i^T / S (the symmetric rank-one form: P stays symmetric by
+// construction; the diagonal is kept positive); a fix's corrections dx are
+// added to the double state once, after its last scalar.
 #pragma once
 #include <cstdint>
 
@@ -86,8 +87,8 @@ class OrbitEkf {
 
  private:
   void step(double dt, const ForceEnv& env);
-  void propagate_covariance(double dt, const Acceleration& a);
-  bool scalar_update(int i, double z, double variance);
+  void propagate_covariance(double dt, const V3<T>& r, const Perturbation<T>& a);
+  bool scalar_update(int i, T y0, T variance, T* dx);
   double state(int i) const;
   void correct(int i, double dx);
 

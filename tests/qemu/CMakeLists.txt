@@ -81,3 +81,7 @@ swarmsat_qemu_test(qemu_bad_mode
 # directory), so this proves the wire error path without a simulator.
 swarmsat_qemu_test(qemu_sim_no_fifo
   MODE "sim ${CMAKE_CURRENT_BINARY_DIR}/no-such-dir/node" EXPECT 5 MATCH "SIM FAIL cannot open")
+# The orbit EKF on the Cortex-M4F (issue 6): 100 steps run to completion on
+# the FPU image (bench/run-ekf-insns counts their instructions).
+swarmsat_qemu_test(qemu_ekf_bench
+  MODE "ekf-bench 100" EXPECT 0 MATCH "EKF-BENCH steps=100 checksum=[0-9]+\\.[0-9]+\n")

@@ -29,7 +29,8 @@ constexpr double kJd0 = 2461406.5;  // 2027-01-01T00:00Z
 
 TEST(NavPieces, DensityTableAndContinuity) {
   EXPECT_NEAR(exponential_density(500e3), 6.967e-13, 1e-16);
-  EXPECT_NEAR(exponential_density(0), 1.225, 1e-12);
+  EXPECT_NEAR(exponential_density(0.0), 1.225, 1e-12);
+  EXPECT_NEAR(exponential_density(500e3f) / 6.967e-13f, 1.0f, 1e-5f);  // the float version
   // Every band joins the next within 0.15 % once 130 km is 8.484e-9 (digest §10.2).
   const double edges[] = {25, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140, 150, 180, 200, 250,
                           300, 350, 400, 450, 500, 600, 700, 800, 900, 1000};
@@ -110,20 +111,23 @@ double period_s() { return 2 * kPi * std::sqrt(std::pow(kEarthRadius + 525e3, 3)
 
 ForceEnv env_at(double t) { return {sun_position(kJd0 + t / 86400), moon_position(kJd0 + t / 86400)}; }
 
-// The same model, RK4 at 1 s, with the "true" parameters.
+// The same model, RK4 at 1 s in double with the whole acceleration at every
+// stage (not the filter's split), with the "true" parameters.
 Truth make_truth(double seconds, const ForceParams& p) {
-  EkfConfig c;
-  c.params0 = p;
-  c.max_step_s = 1.0;
-  OrbitEkf<double> prop(c);
-  prop.initialise(0, sso_position(), sso_velocity(), true);
   Truth t;
+  Vec3 r = sso_position(), v = sso_velocity();
   ForceEnv env = env_at(0);
+  auto acc = [&](const Vec3& rr, const Vec3& vv) { return acceleration(rr, vv, p, env).total; };
   for (int s = 0; s <= static_cast<int>(seconds); ++s) {
     if (s % 60 == 0) env = env_at(s);
-    t.r.push_back(prop.position());
-    t.v.push_back(prop.velocity());
-    prop.predict_to(s + 1, env);
+    t.r.push_back(r);
+    t.v.push_back(v);
+    const Vec3 k1r = v, k1v = acc(r, v);
+    const Vec3 k2r = v + k1v * 0.5, k2v = acc(r + k1r * 0.5, v + k1v * 0.5);
+    const Vec3 k3r = v + k2v * 0.5, k3v = acc(r + k2r * 0.5, v + k2v * 0.5);
+    const Vec3 k4r = v + k3v, k4v = acc(r + k3r, v + k3v);
+    r += (k1r + k2r * 2.0 + k3r * 2.0 + k4r) * (1.0 / 6);
+    v += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (1.0 / 6);
   }
   return t;
 }
