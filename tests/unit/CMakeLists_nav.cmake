@@ -2,3 +2,5 @@
 # force model's pieces, time and frames, and the orbit EKF (float against its
 # double oracle) on same-model truth. Included from tests/unit/CMakeLists.txt.
 swarmsat_unit_test(test_orbit_ekf LIBS swarmsat_firmware)
+# The simulator's GPS receiver model (issue 6 item 3).
+swarmsat_unit_test(test_gps_model LIBS swarmsat_sim)
