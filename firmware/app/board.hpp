@@ -62,6 +62,8 @@ struct Board {
   hal::SpiDevice* log_flash = nullptr;
   // EN_GPS: the GPS receiver's power switch (high = on). Absent: no GPS.
   hal::GpioPin* gps_enable = nullptr;
+  // The GPS receiver's UART (SkyTraq S1216, firmware/drivers/gps). Absent: no fixes.
+  hal::Uart* gps_uart = nullptr;
 };
 
 struct AppConfig {

@@ -37,8 +37,12 @@ inline constexpr uint16_t kUhfDio0Pin = 0x0101;
 // EN_GPS (PyCubed PB01): high powers the GPS receiver.
 inline constexpr uint16_t kGpsEnablePin = 0x0102;
 
+// The GPS receiver (SkyTraq S1216) on UART 1, 9600 baud at power-on.
+inline constexpr uint8_t kGpsUart = 1;
+
 // Event bits the host board assigns (hal::EventMask).
 inline constexpr uint32_t kEventConsoleRx = 1u << 0;
 inline constexpr uint32_t kEventUhfDio0 = 1u << 1;
+inline constexpr uint32_t kEventGpsRx = 1u << 2;
 
 }  // namespace hal::wire::board

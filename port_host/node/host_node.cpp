@@ -55,6 +55,7 @@ int run_node_on_fd(int fd) {
   const app::UhfRadioPins uhf{uhf_spi, uhf_reset, uhf_dio0};
   hal::wire::WireSpiDevice log_spi(link, hb::kLogFlashSpiBus, hb::kLogFlashCs);
   hal::wire::WireGpioPin gps_enable(link, hb::kGpsEnablePin, 0);
+  hal::wire::WireUart gps_uart(link, hb::kGpsUart, 9600, hb::kEventGpsRx);
 
   app::AppConfig cfg;
   char name[32] = "host";
@@ -63,7 +64,8 @@ int run_node_on_fd(int fd) {
 
   const app::Board hw{clock,  power,   console, nvm,  hb::kNvmBootRecordBase, watchdog,
                       reset,  battery, 3873,    &uhf, &nvm,                   hb::kNvmCommandStoreBase,
-                      &solar, app::kPyCubedSolarMaPerPinVMilli, &dosimeter, &log_spi, &gps_enable};
+                      &solar, app::kPyCubedSolarMaPerPinVMilli, &dosimeter, &log_spi, &gps_enable,
+                      &gps_uart};
   auto app = std::make_unique<app::App>(hw, cfg);
   const app::RunOutcome outcome = app->run();
   const int code = link.broken() && !outcome.clean_shutdown ? 6 : outcome.exit_code();

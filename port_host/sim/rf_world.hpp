@@ -69,6 +69,10 @@ class RfWorld {
   // A node's truth position (ECI, metres) and whether it has an orbit.
   bool has_orbit(size_t node) const { return orbits_[node] != nullptr; }
   orbit::Vec3 position_of(size_t node, uint64_t t_us) const { return position(static_cast<rf::NodeId>(node), t_us); }
+  // Position and velocity (ECI) of a node with an orbit (has_orbit).
+  orbit::StateVector state_of(size_t node, uint64_t t_us) const {
+    return orbits_[node]->state_at(static_cast<double>(t_us) / 1e6);
+  }
   double epoch_jd() const { return epoch_jd_; }
   std::vector<StationSummary> station_summaries() const;
   bool has_stations() const { return !stations_.empty(); }

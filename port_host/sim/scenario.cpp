@@ -196,7 +196,7 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
       if (!n.at("devices").is_array()) fail(origin, where + ".devices must be an array");
       for (const json& d : n.at("devices")) {
         const std::string dev = d.get<std::string>();
-        if (dev != "sx1276" && dev != "dosimeter" && dev != "spi_nor")
+        if (dev != "sx1276" && dev != "dosimeter" && dev != "spi_nor" && dev != "gps")
           fail(origin, where + ".devices: unknown device '" + dev + "' (sx1276, dosimeter, spi_nor)");
         spec.devices.push_back(dev);
       }

@@ -13,6 +13,7 @@
 
 #include "hal/wire/codec.hpp"
 #include "port_host/sim/devices/device_model.hpp"
+#include "port_host/sim/devices/gps_receiver_model.hpp"
 #include "port_host/sim/devices/dosimeter_model.hpp"
 #include "port_host/sim/devices/spi_nor_model.hpp"
 #include "port_host/sim/devices/sx1276_model.hpp"
@@ -97,6 +98,9 @@ struct Simulator::Node {
   SpiNorModel* log_flash = nullptr;  // the flight log's flash, likewise
   std::map<uint8_t, uint32_t> adc_mv;
   std::map<uint8_t, std::vector<uint8_t>> uart_rx;  // bytes waiting for the next WAKE
+  std::map<uint8_t, uint32_t> uart_event;           // the event bit each UART raises (uart_config)
+  std::unique_ptr<GpsReceiverModel> gps;            // scenario device "gps"
+  uint64_t gps_fixes_delivered = 0;
   // the power model (scenario "power"): battery, solar input, loads
   std::unique_ptr<power::PowerModel> power;
   bool browned_out = false;  // the battery collapsed: the node is off until it recovers

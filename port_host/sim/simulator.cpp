@@ -56,19 +56,23 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
       n->sum.has_power = true;
       n->sum.battery_v_min = 1e9;
     }
-    if (n->power) {  // EN_GPS powers the receiver (tracking current; acquisition is not modelled apart)
-      n->gpio.on_write(hal::wire::board::kGpsEnablePin, [this, raw](bool level) {
+    // EN_GPS powers the receiver: its load on the power model (tracking
+    // current; acquisition is not modelled apart) and the receiver model.
+    n->gpio.on_write(hal::wire::board::kGpsEnablePin, [this, raw](bool level) {
+      if (raw->power) {
         advance_power(*raw, raw->local_us);
         raw->power->loads().set_gps(level ? power::GpsState::tracking : power::GpsState::off);
-        log(*raw, "power", std::string("gps ") + (level ? "on" : "off"));
-      });
-    }
+      }
+      if (raw->gps) raw->gps->set_power(raw->local_us, level);
+      if (raw->power || raw->gps) log(*raw, "power", std::string("gps ") + (level ? "on" : "off"));
+    });
     n->sum.name = n->spec.name;
     n->sum.kind = n->spec.kind;
     for (const std::string& dev : n->spec.devices)
       if (dev == "sx1276") attach_uhf_radio(*n);
       else if (dev == "dosimeter") attach_dosimeter(*n);
       else if (dev == "spi_nor") attach_log_flash(*n);
+      else if (dev == "gps") attach_gps(*n);
     nodes_.push_back(std::move(n));
   }
 }
@@ -103,6 +107,39 @@ void Simulator::attach_log_flash(Node& n) {
   auto model = std::make_unique<SpiNorModel>(cfg);
   n.log_flash = model.get();
   n.devices.attach_spi(hb::kLogFlashSpiBus, hb::kLogFlashCs, std::move(model));
+}
+
+// The S1216 on the node's GPS UART (docs/gps-model.md): powered by EN_GPS,
+// fixes from the node's truth orbit (a bench node sits at the origin of its
+// bench: no fix is meaningful there, so the receiver needs an orbit).
+void Simulator::attach_gps(Node& n) {
+  namespace hb = hal::wire::board;
+  GpsReceiverConfig cfg;
+  cfg.seed = n.seed ^ 0x6E55u;
+  Node* raw = &n;
+  const size_t index = n.index;
+  n.gps = std::make_unique<GpsReceiverModel>(
+      cfg,
+      [this, index](uint64_t t_us) {
+        GpsTruth t;
+        t.jd_utc = rf_ ? rf_->epoch_jd() + static_cast<double>(t_us) / 86400e6 : 2461406.5;
+        if (!rf_ || !rf_->has_orbit(index)) return t;
+        const orbit::StateVector s = rf_->state_of(index, t_us);
+        const double g = orbit::gmst_rad(t.jd_utc);
+        t.r_ecef = orbit::eci_to_ecef(s.r, g);
+        // v_ecef = R v_eci - w x r_ecef
+        const orbit::Vec3 v = orbit::eci_to_ecef(s.v, g);
+        t.v_ecef = {v.x + 7.292115e-5 * t.r_ecef.y, v.y - 7.292115e-5 * t.r_ecef.x, v.z};
+        return t;
+      },
+      [this, raw](uint64_t, const std::vector<uint8_t>& bytes) {
+        std::vector<uint8_t>& q = raw->uart_rx[hb::kGpsUart];
+        q.insert(q.end(), bytes.begin(), bytes.end());
+        const auto ev = raw->uart_event.find(hb::kGpsUart);
+        if (ev != raw->uart_event.end()) raw->pending |= ev->second;
+        ++raw->gps_fixes_delivered;
+      });
+  n.devices.add_timed(*n.gps);  // EN_GPS drives it (the constructor's pin handler)
 }
 
 // The log flash of every node as it is at the end: what the satellite holds,

@@ -120,6 +120,7 @@ class Simulator {
   void attach_dosimeter(Node& n);
   void attach_log_flash(Node& n);
   void write_flash_images();
+  void attach_gps(Node& n);
   uint64_t radio_base_us(const Node& k) const;
   void advance_power(Node& n, uint64_t t_us);
   void set_radio_load(Node& n, uint64_t t_us);

@@ -169,11 +169,16 @@ void Simulator::handle(Node& n, const FrameView& f) {
     send(n, t, std::vector<uint8_t>{static_cast<uint8_t>(s)});
   };
   switch (f.type) {
-    case Type::uart_config:
-      break;  // baud and event bits matter once models send bytes
+    case Type::uart_config: {
+      const uint8_t port = r.u8();
+      (void)r.u32();  // baud: the models pace their own bytes
+      n.uart_event[port] = r.u32();
+      break;
+    }
     case Type::uart_write: {
       const uint8_t port = r.u8();
       if (port == 0) n.console.receive(r.rest(), r.remaining());
+      else if (port == hal::wire::board::kGpsUart && n.gps) n.gps->receive(n.local_us, r.rest(), r.remaining());
       break;
     }
     case Type::gpio_config: {
