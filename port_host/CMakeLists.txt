@@ -26,6 +26,13 @@ add_library(swarmsat_sim STATIC
   sim/orbit/ground_station.cpp
   sim/orbit/ephemeris.cpp
   sim/orbit/sun.cpp
+  sim/orbit/gravity_field.cpp
+  sim/orbit/atmosphere.cpp
+  sim/orbit/srp.cpp
+  sim/orbit/moon.cpp
+  sim/orbit/third_body.cpp
+  sim/orbit/dop853.cpp
+  sim/orbit/truth_propagator.cpp
   sim/power/attitude.cpp
   sim/power/solar_array.cpp
   sim/power/battery.cpp
