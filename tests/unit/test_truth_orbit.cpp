@@ -10,6 +10,7 @@
 
 #include "port_host/sim/orbit/atmosphere.hpp"
 #include "port_host/sim/orbit/dop853.hpp"
+#include "port_host/sim/orbit/ephemeris.hpp"
 #include "port_host/sim/orbit/gravity_field.hpp"
 #include "port_host/sim/orbit/moon.hpp"
 #include "port_host/sim/orbit/srp.hpp"
@@ -445,6 +446,65 @@ TEST(TruthValidation, FullModelFliesADayQuicklyAndDiffersFromJ2ByKilometres) {
   EXPECT_LT(orb::norm(f.srp), 1.1e-7);
   EXPECT_GT(orb::norm(f.sun), 1e-7);
   EXPECT_GT(orb::norm(f.moon), 3e-7);
+}
+
+TEST(TruthValidation, ConicalShadowSparesTheIntegratorTheEclipseStepCollapse) {
+  // Digest §10.11: an on/off (cylindrical) SRP switch makes a variable-step
+  // integrator cut its step at eclipse boundaries. At DOP853's defaults the
+  // cost is small (a few rejected steps per six orbits, the jump is only
+  // 1.6e-7 m/s²), but the conical penumbra keeps the force continuous and
+  // costs none.
+  auto run = [](orb::ShadowModel m) {
+    orb::TruthConfig c = two_body_config();
+    c.srp = true;
+    c.shadow = m;
+    c.cr_area_over_mass = 1.4 * 0.03 / 4.0;
+    orb::TruthPropagator p(sso(), c);
+    p.state_at(6 * orb::orbital_period_s(kA, orb::kEgm96Gm));
+    return p.stats();
+  };
+  const orb::Dop853::Stats cyl = run(orb::ShadowModel::kCylindrical), con = run(orb::ShadowModel::kConical),
+                           none = run(orb::ShadowModel::kNone);
+  std::printf("6 orbits two-body + SRP: evaluations none %lld, conical %lld, cylindrical %lld (rejected %lld/%lld/%lld)\n",
+              static_cast<long long>(none.evaluations), static_cast<long long>(con.evaluations),
+              static_cast<long long>(cyl.evaluations), static_cast<long long>(none.rejected),
+              static_cast<long long>(con.rejected), static_cast<long long>(cyl.rejected));
+  EXPECT_GT(cyl.rejected, con.rejected);
+  EXPECT_GT(cyl.evaluations, con.evaluations);
+}
+
+TEST(TruthValidation, EphemerisCanTabulateTheTruthModel) {
+  orb::TruthConfig c;
+  c.epoch_jd = kEpochJd;
+  const orb::Ephemeris eph(sso(), 6000, c);
+  orb::TruthPropagator p(sso(), c);
+  double worst = 0;
+  for (double t = 3.0; t < 6000; t += 97.0) worst = std::max(worst, orb::norm(eph.position_at(t) - p.position_at(t)));
+  EXPECT_LT(worst, 1.0);  // Hermite rows at 10 s: well under a metre
+  EXPECT_EQ(eph.position_at(0).x, p.position_at(0).x);
+}
+
+// A year of two-body + drag (digest §10.4), ~0.5 s: run with
+// --gtest_also_run_disabled_tests; the figure is in docs/truth-orbits.md.
+TEST(TruthValidation, DISABLED_DragDecayOverAYear) {
+  for (double area : {0.01, 0.03}) {
+    orb::TruthConfig c = two_body_config();
+    c.drag = true;
+    c.atmosphere = orb::AtmosphereModel::kExponential;
+    c.cd_area_over_mass = 2.2 * area / 4.0;
+    c.integrator.rtol = 1e-10;
+    orb::TruthPropagator p(sso(), c);
+    const double a0 = orb::elements_from_state(p.state_at(0), orb::kEgm96Gm).a_m;
+    double prev = a0;
+    for (int q = 1; q <= 4; ++q) {
+      const double t = q * 365.25 * 86400.0 / 4;
+      const double a = orb::elements_from_state(p.state_at(t), orb::kEgm96Gm).a_m;
+      p.forget_before(t);
+      std::printf("A = %.2f m^2: quarter %d: a fell %.2f km (total %.2f km)\n", area, q, (prev - a) / 1e3,
+                  (a0 - a) / 1e3);
+      prev = a;
+    }
+  }
 }
 
 }  // namespace

@@ -12,6 +12,18 @@ Ephemeris::Ephemeris(const ClassicalElements& el, double duration_s, double step
   for (size_t k = 0; k < n; ++k) rows_.push_back(p.state_at(static_cast<double>(k) * step_s));
 }
 
+Ephemeris::Ephemeris(const ClassicalElements& el, double duration_s, const TruthConfig& truth, double step_s)
+    : step_s_(step_s) {
+  TruthPropagator p(el, truth);
+  const size_t n = static_cast<size_t>(std::ceil(std::max(0.0, duration_s) / step_s)) + 2;
+  rows_.reserve(n);
+  for (size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * step_s;
+    rows_.push_back(p.state_at(t));
+    p.forget_before(t);  // rows are read forward only: keep the memory flat
+  }
+}
+
 StateVector Ephemeris::state_at(double t_s) const {
   const double u = std::clamp(t_s / step_s_, 0.0, static_cast<double>(rows_.size() - 1));
   const size_t k = std::min(static_cast<size_t>(u), rows_.size() - 2);
