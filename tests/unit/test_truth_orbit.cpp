@@ -28,9 +28,7 @@ constexpr double kAlt = 525e3;
 constexpr double kA = orb::kWgs84A + kAlt;
 constexpr double kEpochJd = 2461406.5;  // 2027-01-01 00:00 UTC
 
-orb::ClassicalElements sso(double e = 0.0) {
-  return {kA, e, 97.5 * kDegToRad, 30.0 * kDegToRad, 0.0, 0.0};
-}
+orb::ClassicalElements sso(double e = 0.0) { return {kA, e, 97.5 * kDegToRad, 30.0 * kDegToRad, 0.0, 0.0}; }
 
 // Every force off: the two-body problem with EGM96's GM.
 orb::TruthConfig two_body_config() {
@@ -51,11 +49,14 @@ orb::StateVector kepler(orb::ClassicalElements el, double t, double mu) {
   const double m = e0 - e * std::sin(e0) + n * t;
   double ea = m;
   for (int i = 0; i < 30; ++i) ea -= (ea - e * std::sin(ea) - m) / (1 - e * std::cos(ea));
-  el.true_anomaly_rad = 2.0 * std::atan2(std::sqrt(1 + e) * std::sin(ea / 2), std::sqrt(1 - e) * std::cos(ea / 2));
+  el.true_anomaly_rad =
+      2.0 * std::atan2(std::sqrt(1 + e) * std::sin(ea / 2), std::sqrt(1 - e) * std::cos(ea / 2));
   return orb::state_from_elements(el, mu);
 }
 
-double angle_deg(Vec3 a, Vec3 b) { return std::atan2(orb::norm(orb::cross(a, b)), orb::dot(a, b)) / kDegToRad; }
+double angle_deg(Vec3 a, Vec3 b) {
+  return std::atan2(orb::norm(orb::cross(a, b)), orb::dot(a, b)) / kDegToRad;
+}
 
 // ---------------------------------------------------------------- gravity
 
@@ -67,8 +68,8 @@ TEST(TruthGravity, Degree2ZonalEqualsTheJ2ClosedForm) {
   for (const Vec3 r : {Vec3{kA, 0, 0}, Vec3{3e6, -4e6, 4.5e6}, Vec3{0, 0, kA}, Vec3{-5e6, 1e6, -4.8e6}}) {
     const double r2 = orb::dot(r, r), rn = std::sqrt(r2), r5 = r2 * r2 * rn;
     const double z2 = r.z * r.z / r2, k = -1.5 * j2 * mu * re * re / r5;
-    const Vec3 closed = (-mu / (r2 * rn)) * r + Vec3{k * r.x * (1 - 5 * z2), k * r.y * (1 - 5 * z2),
-                                                     k * r.z * (3 - 5 * z2)};
+    const Vec3 closed =
+        (-mu / (r2 * rn)) * r + Vec3{k * r.x * (1 - 5 * z2), k * r.y * (1 - 5 * z2), k * r.z * (3 - 5 * z2)};
     const Vec3 a = f.accel_ecef(r);
     EXPECT_LT(orb::norm(a - closed), 1e-14 * orb::norm(closed)) << r.x << " " << r.y << " " << r.z;
   }
@@ -87,8 +88,9 @@ TEST(TruthGravity, Degree2TesseralPotentialMatchesClosedForm) {
   EXPECT_NEAR(s22, -9.03867945725804e-7, 1e-10);
   const Vec3 r{3.1e6, -4.2e6, 4.4e6};
   const double r2 = orb::dot(r, r), r5 = r2 * r2 * std::sqrt(r2);
-  const double expected = 3.0 * orb::kEgm96Gm * orb::kEgm96Radius * orb::kEgm96Radius / r5 *
-                          (c21 * r.x * r.z + s21 * r.y * r.z + c22 * (r.x * r.x - r.y * r.y) + 2 * s22 * r.x * r.y);
+  const double expected =
+      3.0 * orb::kEgm96Gm * orb::kEgm96Radius * orb::kEgm96Radius / r5 *
+      (c21 * r.x * r.z + s21 * r.y * r.z + c22 * (r.x * r.x - r.y * r.y) + 2 * s22 * r.x * r.y);
   // Rounding: the two potentials are ~6e7 J/kg each.
   EXPECT_NEAR(full.potential_ecef(r) - zonal.potential_ecef(r), expected, 3e-8);
 }
@@ -116,7 +118,8 @@ TEST(TruthGravity, PotentialMatchesADirectLegendreSumToDegree12) {
 TEST(TruthGravity, AccelerationIsTheGradientOfThePotentialEvenOverThePole) {
   const orb::GravityField f(8, 8), pm(0);
   const double h = 10.0;
-  for (const Vec3 r : {Vec3{3.1e6, -4.2e6, 4.4e6}, Vec3{0, 0, kA}, Vec3{1.0, -2.0, -kA}, Vec3{-kA, 1e3, 2e3}}) {
+  for (const Vec3 r :
+       {Vec3{3.1e6, -4.2e6, 4.4e6}, Vec3{0, 0, kA}, Vec3{1.0, -2.0, -kA}, Vec3{-kA, 1e3, 2e3}}) {
     auto u = [&](Vec3 p) { return f.potential_ecef(p) - pm.potential_ecef(p); };
     const Vec3 grad{(u(r + Vec3{h, 0, 0}) - u(r - Vec3{h, 0, 0})) / (2 * h),
                     (u(r + Vec3{0, h, 0}) - u(r - Vec3{0, h, 0})) / (2 * h),
@@ -161,8 +164,8 @@ TEST(TruthAtmosphere, ExponentialTableReproducesItsRowsAndJoinsItsBands) {
   EXPECT_DOUBLE_EQ(orb::exponential_density(0), 1.225);
   EXPECT_DOUBLE_EQ(orb::exponential_density(500e3), 6.967e-13);
   EXPECT_DOUBLE_EQ(orb::exponential_density(130e3), 8.484e-9);  // digest §9.10
-  const double bases[] = {25, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140,
-                          150, 180, 200, 250, 300, 350, 400, 450, 500, 600, 700, 800, 900, 1000};
+  const double bases[] = {25,  30,  40,  50,  60,  70,  80,  90,  100, 110, 120, 130, 140, 150,
+                          180, 200, 250, 300, 350, 400, 450, 500, 600, 700, 800, 900, 1000};
   double worst = 0;
   for (double b : bases) {
     const double below = orb::exponential_density(b * 1e3 - 1e-6), above = orb::exponential_density(b * 1e3);
@@ -182,7 +185,7 @@ TEST(TruthAtmosphere, HarrisPriesterLiesBetweenItsBoundsWithTheBulgeOnTheDaySide
   const double r = orb::kWgs84A + 500e3;
   const double day = orb::harris_priester_density(r * apex, 500e3, sun, 6);
   const double night = orb::harris_priester_density(-r * apex, 500e3, sun, 6);
-  EXPECT_NEAR(day, 2.042e-12, 0.01e-12);   // ρ_max at 500 km
+  EXPECT_NEAR(day, 2.042e-12, 0.01e-12);    // ρ_max at 500 km
   EXPECT_NEAR(night, 3.916e-13, 0.01e-13);  // ρ_min
   // Between rows: exponential interpolation; between the thesis' table and HP.
   const double mid = orb::harris_priester_density(r * apex, 525e3, sun, 6);
@@ -215,7 +218,7 @@ TEST(TruthSrp, FullPressureInSunlightNoneInTheUmbra) {
   const double d = orb::norm(day - sun), scale = std::pow(orb::kAstronomicalUnit / d, 2);
   EXPECT_NEAR(orb::norm(a), 4.559821181358738e-6 * scale * cram, 1e-15);
   EXPECT_NEAR(orb::norm(a), 4.56e-6 * cram, 0.035 * 4.56e-6 * cram);  // |AU/d − 1| < 1.7 %
-  EXPECT_NEAR(angle_deg(a, day - sun), 0.0, 1e-9);                   // pushes away from the Sun
+  EXPECT_NEAR(angle_deg(a, day - sun), 0.0, 1e-9);                    // pushes away from the Sun
   // Anti-solar point: umbra, for both shadow models.
   for (auto m : {orb::ShadowModel::kConical, orb::ShadowModel::kCylindrical}) {
     EXPECT_EQ(orb::norm(orb::srp_accel(-1.0 * day, sun, cram, m)), 0.0);
@@ -264,8 +267,8 @@ TEST(TruthEphemeris, MoonMatchesMeeusExample47a) {
   EXPECT_NEAR(ra, 134.688470, 0.1);
   EXPECT_NEAR(dec, 13.768368, 0.1);
   std::printf("Moon vs Meeus 47.a: dλ %.4f° dβ %.4f° dr %.0f km\n",
-              m.ecliptic_longitude_rad / kDegToRad - 133.162655, m.ecliptic_latitude_rad / kDegToRad + 3.229126,
-              m.distance_m / 1e3 - 368409.7);
+              m.ecliptic_longitude_rad / kDegToRad - 133.162655,
+              m.ecliptic_latitude_rad / kDegToRad + 3.229126, m.distance_m / 1e3 - 368409.7);
 }
 
 TEST(TruthEphemeris, MoonMovesAQuarterRadianADay) {
@@ -302,10 +305,11 @@ TEST(TruthIntegrator, Dop853MatchesKeplerOverTenOrbitsWithDenseOutputBetweenStep
     worst_v = std::max(worst_v, orb::norm(s.v - k.v));
   }
   const double steps_per_orbit = static_cast<double>(p.stats().accepted) / 10.0;
-  std::printf("two-body 10 orbits vs Kepler: max |dr| %.3g m, |dv| %.3g m/s; %.1f steps/orbit, %lld rejected\n",
-              worst_r, worst_v, steps_per_orbit, static_cast<long long>(p.stats().rejected));
-  EXPECT_LT(worst_r, 0.01);   // 1 cm after 10 orbits
-  EXPECT_LT(worst_v, 1e-5);   // 10 µm/s
+  std::printf(
+      "two-body 10 orbits vs Kepler: max |dr| %.3g m, |dv| %.3g m/s; %.1f steps/orbit, %lld rejected\n",
+      worst_r, worst_v, steps_per_orbit, static_cast<long long>(p.stats().rejected));
+  EXPECT_LT(worst_r, 0.01);  // 1 cm after 10 orbits
+  EXPECT_LT(worst_v, 1e-5);  // 10 µm/s
   EXPECT_GT(steps_per_orbit, 10.0);
 }
 
@@ -345,8 +349,8 @@ double raan_rate_deg_day(orb::TruthPropagator& p, double days) {
   int n = 0;
   const double raan0 = orb::elements_from_state(p.state_at(0), orb::kEgm96Gm).raan_rad;
   for (double t = 0; t <= days * 86400.0; t += 120.0) {
-    const double om = std::remainder(orb::elements_from_state(p.state_at(t), orb::kEgm96Gm).raan_rad - raan0,
-                                     2 * orb::kPi);
+    const double om =
+        std::remainder(orb::elements_from_state(p.state_at(t), orb::kEgm96Gm).raan_rad - raan0, 2 * orb::kPi);
     const double td = t / 86400.0, od = om / kDegToRad;
     st += td;
     so += od;
@@ -377,8 +381,10 @@ TEST(TruthValidation, J2NodalRegressionOfA525kmSsoIsOneDegreeADayEastward) {
     mean_a += orb::elements_from_state(p.state_at(period * k / 200.0), orb::kEgm96Gm).a_m / 200.0;
   const double rate = raan_rate_deg_day(p, 3.0);
   const double theory = orb::j2_nodal_rate_rad_s(kA, 0.0, 97.5 * kDegToRad) * 86400.0 / kDegToRad;
-  std::printf("J2 nodal rate: %.5f deg/day (first-order theory %.5f, sun-synchronous 0.98565); mean a - %.0f km = %.0f m\n",
-              rate, theory, kA / 1e3, mean_a - kA);
+  std::printf(
+      "J2 nodal rate: %.5f deg/day (first-order theory %.5f, sun-synchronous 0.98565); mean a - %.0f km = "
+      "%.0f m\n",
+      rate, theory, kA / 1e3, mean_a - kA);
   EXPECT_NEAR(mean_a, kA, 300.0);
   EXPECT_NEAR(rate, theory, 0.002 * theory);  // ±0.2 %: J2² and mean-a residuals
   EXPECT_NEAR(rate, 0.9856, 0.003);
@@ -410,9 +416,11 @@ TEST(TruthValidation, DragDecaysTheSemiMajorAxisAtTheThesisRate) {
   // Circular orbit: da/dt = −B·ρ·sqrt(μ a)·(v_rel/v)², v_rel including the co-rotation.
   const double rho = orb::exponential_density(kAlt);
   const double v = std::sqrt(orb::kEgm96Gm / kA);
-  const double vrel_over_v = std::sqrt(1.0 + 2.0 * orb::kEarthRotationRate * kA / v * std::cos(82.5 * kDegToRad) +
-                                       std::pow(orb::kEarthRotationRate * kA / v, 2) / 2);
-  const double theory = -c.cd_area_over_mass * rho * std::sqrt(orb::kEgm96Gm * kA) * vrel_over_v * vrel_over_v;
+  const double vrel_over_v =
+      std::sqrt(1.0 + 2.0 * orb::kEarthRotationRate * kA / v * std::cos(82.5 * kDegToRad) +
+                std::pow(orb::kEarthRotationRate * kA / v, 2) / 2);
+  const double theory =
+      -c.cd_area_over_mass * rho * std::sqrt(orb::kEgm96Gm * kA) * vrel_over_v * vrel_over_v;
   const double per_year_km = rate * 365.25 * 86400.0 / 1e3;
   std::printf("drag decay: %.4g m/day (theory %.4g), %.2f km/year at the initial rate\n", rate * 86400.0,
               theory * 86400.0, per_year_km);
@@ -433,9 +441,10 @@ TEST(TruthValidation, FullModelFliesADayQuicklyAndDiffersFromJ2ByKilometres) {
   const orb::StateVector s = full.state_at(86400.0);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double diff = orb::norm(s.r - j2.state_at(86400.0).r);
-  std::printf("full model, 1 day: %lld steps (%lld rejected), %lld evaluations, %.1f ms; |r - r_J2| = %.2f km\n",
-              static_cast<long long>(full.stats().accepted), static_cast<long long>(full.stats().rejected),
-              static_cast<long long>(full.stats().evaluations), wall * 1e3, diff / 1e3);
+  std::printf(
+      "full model, 1 day: %lld steps (%lld rejected), %lld evaluations, %.1f ms; |r - r_J2| = %.2f km\n",
+      static_cast<long long>(full.stats().accepted), static_cast<long long>(full.stats().rejected),
+      static_cast<long long>(full.stats().evaluations), wall * 1e3, diff / 1e3);
   EXPECT_FALSE(full.failed());
   EXPECT_GT(diff, 0.3e3);  // the on-board model drifts by km per day (digest §1.3)
   EXPECT_LT(diff, 50e3);
@@ -465,10 +474,12 @@ TEST(TruthValidation, ConicalShadowSparesTheIntegratorTheEclipseStepCollapse) {
   };
   const orb::Dop853::Stats cyl = run(orb::ShadowModel::kCylindrical), con = run(orb::ShadowModel::kConical),
                            none = run(orb::ShadowModel::kNone);
-  std::printf("6 orbits two-body + SRP: evaluations none %lld, conical %lld, cylindrical %lld (rejected %lld/%lld/%lld)\n",
-              static_cast<long long>(none.evaluations), static_cast<long long>(con.evaluations),
-              static_cast<long long>(cyl.evaluations), static_cast<long long>(none.rejected),
-              static_cast<long long>(con.rejected), static_cast<long long>(cyl.rejected));
+  std::printf(
+      "6 orbits two-body + SRP: evaluations none %lld, conical %lld, cylindrical %lld (rejected "
+      "%lld/%lld/%lld)\n",
+      static_cast<long long>(none.evaluations), static_cast<long long>(con.evaluations),
+      static_cast<long long>(cyl.evaluations), static_cast<long long>(none.rejected),
+      static_cast<long long>(con.rejected), static_cast<long long>(cyl.rejected));
   EXPECT_GT(cyl.rejected, con.rejected);
   EXPECT_GT(cyl.evaluations, con.evaluations);
 }
@@ -479,7 +490,8 @@ TEST(TruthValidation, EphemerisCanTabulateTheTruthModel) {
   const orb::Ephemeris eph(sso(), 6000, c);
   orb::TruthPropagator p(sso(), c);
   double worst = 0;
-  for (double t = 3.0; t < 6000; t += 97.0) worst = std::max(worst, orb::norm(eph.position_at(t) - p.position_at(t)));
+  for (double t = 3.0; t < 6000; t += 97.0)
+    worst = std::max(worst, orb::norm(eph.position_at(t) - p.position_at(t)));
   EXPECT_LT(worst, 1.0);  // Hermite rows at 10 s: well under a metre
   EXPECT_EQ(eph.position_at(0).x, p.position_at(0).x);
 }

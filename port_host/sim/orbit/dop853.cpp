@@ -102,7 +102,8 @@ constexpr int kN = 6;
 
 // y + h·Σ a_j·k_j over the listed stages.
 template <size_t M>
-OdeState combine(const OdeState& y, double h, const std::array<std::pair<double, const OdeState*>, M>& terms) {
+OdeState combine(const OdeState& y, double h,
+                 const std::array<std::pair<double, const OdeState*>, M>& terms) {
   OdeState out = y;
   for (int i = 0; i < kN; ++i) {
     double s = 0;
@@ -118,8 +119,10 @@ OdeState DenseSegment::eval(double t) const {
   const double s = h != 0 ? (t - t0) / h : 0.0, s1 = 1.0 - s;
   OdeState out;
   for (int i = 0; i < kN; ++i)
-    out[i] = c[0][i] +
-             s * (c[1][i] + s1 * (c[2][i] + s * (c[3][i] + s1 * (c[4][i] + s * (c[5][i] + s1 * (c[6][i] + s * c[7][i]))))));
+    out[i] =
+        c[0][i] +
+        s * (c[1][i] +
+             s1 * (c[2][i] + s * (c[3][i] + s1 * (c[4][i] + s * (c[5][i] + s1 * (c[6][i] + s * c[7][i]))))));
   return out;
 }
 
@@ -183,8 +186,9 @@ bool Dop853::step(double t_limit, DenseSegment* seg) {
     eval(t_ + c9 * h,
          combine<6>(y, h, {{{a91, &k1}, {a94, &k4}, {a95, &k5}, {a96, &k6}, {a97, &k7}, {a98, &k8}}}), k9);
     eval(t_ + c10 * h,
-         combine<7>(y, h,
-                    {{{a101, &k1}, {a104, &k4}, {a105, &k5}, {a106, &k6}, {a107, &k7}, {a108, &k8}, {a109, &k9}}}),
+         combine<7>(
+             y, h,
+             {{{a101, &k1}, {a104, &k4}, {a105, &k5}, {a106, &k6}, {a107, &k7}, {a108, &k8}, {a109, &k9}}}),
          k10);
     eval(t_ + c11 * h,
          combine<8>(y, h,
@@ -280,7 +284,7 @@ bool Dop853::step(double t_limit, DenseSegment* seg) {
                         {a1614, &k14},
                         {a1615, &k15}}}),
            k16);
-      const OdeState* stage[17] = {nullptr, &k1, &k2,  &k3,  &k4,  &k5,  &k6,  &k7, &k8,
+      const OdeState* stage[17] = {nullptr, &k1,  &k2,  &k3,  &k4,  &k5,  &k6,  &k7, &k8,
                                    &k9,     &k10, &k11, &k12, &k13, &k14, &k15, &k16};
       seg->t0 = t_;
       seg->h = t_new - t_;

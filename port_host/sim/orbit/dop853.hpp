@@ -26,9 +26,9 @@ using OdeRhs = std::function<void(double t, const OdeState& y, OdeState& dydt)>;
 struct Dop853Options {
   double rtol = 1e-12;
   OdeState atol = {1e-6, 1e-6, 1e-6, 1e-9, 1e-9, 1e-9};  // m, m/s for an orbit
-  double h_init = 0;     // first trial step, s; 0: Hairer's automatic guess
-  double h_max = 600.0;  // s (bounds a dense-output segment)
-  double h_min = 1e-6;   // s: a step below this fails
+  double h_init = 0;                                     // first trial step, s; 0: Hairer's automatic guess
+  double h_max = 600.0;                                  // s (bounds a dense-output segment)
+  double h_min = 1e-6;                                   // s: a step below this fails
 };
 
 // One accepted step's continuous extension: y(t0 + s·h), s in [0, 1].

@@ -23,10 +23,11 @@ MoonEphemeris moon_ephemeris(double jd) {
   const double lambda = l0 + dlambda * kArcsec;
   // Latitude (M&G eq. 3.49).
   const double beta_arg = f + (dlambda + 412 * std::sin(2 * f) + 541 * std::sin(lp)) * kArcsec;
-  const double beta = (18520 * std::sin(beta_arg) - 526 * std::sin(f - 2 * d) + 44 * std::sin(l + f - 2 * d) -
-                       31 * std::sin(-l + f - 2 * d) - 25 * std::sin(-2 * l + f) -
-                       23 * std::sin(lp + f - 2 * d) + 21 * std::sin(-l + f) + 11 * std::sin(-lp + f - 2 * d)) *
-                      kArcsec;
+  const double beta =
+      (18520 * std::sin(beta_arg) - 526 * std::sin(f - 2 * d) + 44 * std::sin(l + f - 2 * d) -
+       31 * std::sin(-l + f - 2 * d) - 25 * std::sin(-2 * l + f) - 23 * std::sin(lp + f - 2 * d) +
+       21 * std::sin(-l + f) + 11 * std::sin(-lp + f - 2 * d)) *
+      kArcsec;
   // Distance (M&G eq. 3.50), km.
   const double r_km = 385000 - 20905 * std::cos(l) - 3699 * std::cos(2 * d - l) - 2956 * std::cos(2 * d) -
                       570 * std::cos(2 * l) + 246 * std::cos(2 * l - 2 * d) - 205 * std::cos(lp - 2 * d) -

@@ -18,8 +18,8 @@
 
 namespace swarmsat::sim::orbit {
 
-inline constexpr double kSpeedOfLight = 299792458.0;                 // m/s
-inline constexpr double kSolarFlux1Au = 1367.0;                      // W/m² (thesis)
+inline constexpr double kSpeedOfLight = 299792458.0;                        // m/s
+inline constexpr double kSolarFlux1Au = 1367.0;                             // W/m² (thesis)
 inline constexpr double kSolarPressure1Au = kSolarFlux1Au / kSpeedOfLight;  // N/m²
 
 enum class ShadowModel { kNone, kCylindrical, kConical };

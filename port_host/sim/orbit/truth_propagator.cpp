@@ -27,7 +27,8 @@ ForceBreakdown TruthPropagator::forces(double t_s, const StateVector& s) const {
   ForceBreakdown f;
   const double jd = julian_date_after(cfg_.epoch_jd, t_s);
   f.gravity = field_.accel_eci(s.r, gmst_rad(jd));
-  const bool need_sun = cfg_.sun || cfg_.srp || (cfg_.drag && cfg_.atmosphere == AtmosphereModel::kHarrisPriester);
+  const bool need_sun =
+      cfg_.sun || cfg_.srp || (cfg_.drag && cfg_.atmosphere == AtmosphereModel::kHarrisPriester);
   const Vec3 sun = need_sun ? sun_position_eci(jd) : Vec3{};
   if (cfg_.drag) {
     f.density = cfg_.atmosphere == AtmosphereModel::kHarrisPriester
