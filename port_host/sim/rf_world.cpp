@@ -82,8 +82,20 @@ RfWorld::RfWorld(const Scenario& s, uint64_t end_us, const std::string& out_dir,
   const double duration_s = static_cast<double>(end_us) / 1e6;
   for (const NodeSpec& n : s.nodes) {
     names_.push_back(n.name);
-    orbits_.push_back(n.orbit.present ? std::make_unique<orbit::Ephemeris>(elements(n.orbit), duration_s + 60)
-                                      : nullptr);
+    if (!n.orbit.present) {
+      orbits_.push_back(nullptr);
+    } else if (n.orbit.model == "truth") {
+      orbit::TruthConfig tc;
+      tc.epoch_jd = s.epoch_jd;
+      tc.gravity_degree = tc.gravity_order = n.orbit.gravity_degree;
+      tc.atmosphere = n.orbit.atmosphere == "exponential" ? orbit::AtmosphereModel::kExponential
+                                                          : orbit::AtmosphereModel::kHarrisPriester;
+      tc.cd_area_over_mass = n.orbit.cd_area_over_mass;
+      tc.cr_area_over_mass = n.orbit.cr_area_over_mass;
+      orbits_.push_back(std::make_unique<orbit::Ephemeris>(elements(n.orbit), duration_s + 60, tc));
+    } else {
+      orbits_.push_back(std::make_unique<orbit::Ephemeris>(elements(n.orbit), duration_s + 60));
+    }
     pa_db_.push_back(n.uhf.external_pa_db);
   }
   for (size_t i = 0; i < s.nodes.size(); ++i) {

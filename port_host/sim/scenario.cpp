@@ -46,7 +46,8 @@ void only_keys(const json& obj, const std::set<std::string>& keys, const std::st
 
 OrbitSpec parse_orbit(const json& o, const std::string& origin, const std::string& where) {
   only_keys(o, {"altitude_km", "eccentricity", "inclination_deg", "raan_deg", "arg_perigee_deg",
-                "true_anomaly_deg"},
+                "true_anomaly_deg", "model", "gravity_degree", "atmosphere", "cd_area_over_mass",
+                "cr_area_over_mass"},
             origin, where);
   OrbitSpec s;
   s.present = true;
@@ -56,6 +57,23 @@ OrbitSpec parse_orbit(const json& o, const std::string& origin, const std::strin
   s.raan_deg = number(o, "raan_deg", 0, -360, 360, origin, where);
   s.arg_perigee_deg = number(o, "arg_perigee_deg", 0, -360, 360, origin, where);
   s.true_anomaly_deg = number(o, "true_anomaly_deg", 0, -360, 360, origin, where);
+  if (o.contains("model")) {
+    s.model = o.at("model").is_string() ? o.at("model").get<std::string>() : "";
+    if (s.model != "two_body_j2" && s.model != "truth")
+      fail(origin, where + ".model must be \"two_body_j2\" or \"truth\"");
+  }
+  if (o.contains("atmosphere")) {
+    s.atmosphere = o.at("atmosphere").is_string() ? o.at("atmosphere").get<std::string>() : "";
+    if (s.atmosphere != "harris_priester" && s.atmosphere != "exponential")
+      fail(origin, where + ".atmosphere must be \"harris_priester\" or \"exponential\"");
+  }
+  s.gravity_degree = static_cast<int>(number(o, "gravity_degree", s.gravity_degree, 0, 12, origin, where));
+  s.cd_area_over_mass = number(o, "cd_area_over_mass", s.cd_area_over_mass, 0, 1, origin, where);
+  s.cr_area_over_mass = number(o, "cr_area_over_mass", s.cr_area_over_mass, 0, 1, origin, where);
+  const bool truth_only = o.contains("gravity_degree") || o.contains("atmosphere") ||
+                          o.contains("cd_area_over_mass") || o.contains("cr_area_over_mass");
+  if (truth_only && s.model != "truth") fail(origin, where + ": gravity_degree, atmosphere and the area/mass "
+                                                         "coefficients need \"model\": \"truth\"");
   return s;
 }
 

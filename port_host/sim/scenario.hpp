@@ -21,6 +21,14 @@ struct OrbitSpec {
   double raan_deg = 0;
   double arg_perigee_deg = 0;
   double true_anomaly_deg = 0;
+  // "two_body_j2" (RK4, the default) or "truth": the high-fidelity model of
+  // docs/truth-orbits.md (EGM96 field to gravity_degree, drag, SRP, Sun and
+  // Moon), with the satellite's ballistic and SRP coefficients.
+  std::string model = "two_body_j2";
+  int gravity_degree = 8;
+  std::string atmosphere = "harris_priester";  // or "exponential"
+  double cd_area_over_mass = 2.2 * 0.01 / 4.0;  // m^2/kg
+  double cr_area_over_mass = 1.4 * 0.03 / 4.0;  // m^2/kg
 };
 
 // The UHF radio's surroundings on a satellite: antenna, cables, and an

@@ -516,6 +516,12 @@ const SimSummary& Simulator::run() {
         np->sum.i2c_recovery_attempts += bus->stats().recovery_attempts;
         np->sum.i2c_recoveries += bus->stats().recoveries;
       }
+    if (np->gps) {
+      np->sum.has_gps = true;
+      np->sum.gps_epochs = np->gps->stats().epochs;
+      np->sum.gps_fixes = np->gps->stats().fixes;
+      np->sum.gps_commands = np->gps->stats().commands;
+    }
     summary_.nodes.push_back(np->sum);
   }
   log_.close();

@@ -60,6 +60,9 @@ struct NodeSummary {
   // I2C buses (the bus models): transactions that found SDA held low, and
   // the backend's recovery attempts and successes.
   uint64_t i2c_stuck = 0, i2c_recovery_attempts = 0, i2c_recoveries = 0;
+  // The GPS receiver model (scenario device "gps"): epochs output, of them with a fix.
+  bool has_gps = false;
+  uint64_t gps_epochs = 0, gps_fixes = 0, gps_commands = 0;
   // With a power model: the battery over the run, and brown-outs.
   bool has_power = false;
   double battery_v_min = 0, battery_v_end = 0, soc_end = 0;

@@ -104,6 +104,11 @@ std::string summary_json(const SimSummary& s) {
     jn["i2c_stuck"] = n.i2c_stuck;
     jn["i2c_recovery_attempts"] = n.i2c_recovery_attempts;
     jn["i2c_recoveries"] = n.i2c_recoveries;
+    if (n.has_gps) {
+      jn["gps_epochs"] = n.gps_epochs;
+      jn["gps_fixes"] = n.gps_fixes;
+      jn["gps_commands"] = n.gps_commands;
+    }
     if (n.has_power) {
       jn["battery_v_end"] = n.battery_v_end;
       jn["battery_v_min"] = n.battery_v_min;

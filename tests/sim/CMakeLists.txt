@@ -122,6 +122,12 @@ swarmsat_sim_test(sim_i2c_stuck SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/i2c_stuck.j
   LOG_LINES "sat fault i2c sda_low bus=0 kind=latched" "DOSIMETER node=sat event=isolated"
             "sat fault i2c sda_released bus=0" "DOSIMETER node=sat event=recovered")
 
+# Issue 6, items 2-3: the truth orbit and the GPS receiver model in a run:
+# EN_GPS on at nominal (t = 61 s), a fix 29 s later, 1 Hz to the end.
+swarmsat_sim_test(sim_gps_truth SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/gps_truth.json
+  CHECKS "sat:exit_code:EQ:0" "sat:gps_epochs:GE:3530" "sat:gps_epochs:LE:3540" "sat:gps_fixes:GE:3500"
+  LOG_LINES "sat power gps on")
+
 # Radios that hear each other while the others run ahead: every window hears
 # the next slot's beacon; strict lockstep must give the very same log.
 set(MATES ${CMAKE_CURRENT_SOURCE_DIR}/teammates.json)
