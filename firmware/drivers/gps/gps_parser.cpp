@@ -143,13 +143,14 @@ Parse parse_angle(Text t, Text hemi, bool longitude, int32_t& out) {
   return Parse::ok;
 }
 
-// A DOP "d.dd" -> x100: empty -> 0 (absent), else 0 < dop <= 99.99.
+// A DOP "d.dd" -> x100, at most 99.99; empty or 0.0 (printed without a
+// fix) -> 0, absent. A fix needs its DOPs above 0: the callers check.
 Parse parse_dop(Text t, uint16_t& out) {
   out = 0;
   if (t.empty()) return Parse::ok;
   int64_t v = 0;
   if (!parse_fixed(t, 2, false, v)) return Parse::syntax;
-  if (v <= 0 || v > lim::kMaxDop) return Parse::range;
+  if (v > lim::kMaxDop) return Parse::range;
   out = static_cast<uint16_t>(v);
   return Parse::ok;
 }
@@ -332,7 +333,11 @@ void GpsParser::finish() {
   // A candidate still open is cut short; what it swallowed is scanned again,
   // which may open another, until nothing is left open.
   while (state_ != State::hunt) {
-    fail(GpsReject::truncated);
+    if (state_ == State::bin_sync2) {
+      fail(nullptr);  // a lone A0 at the end: noise
+    } else {
+      fail(GpsReject::truncated);
+    }
     run_rescan();
   }
   close_epoch();
@@ -343,7 +348,7 @@ void GpsParser::reset() {
   frame_len_ = 0;
   rescan_len_ = rescan_pos_ = 0;
   epoch_ = Epoch{};
-  gsa_fresh_ = gsa_bad_ = false;
+  gsa_fresh_ = gsa_bad_ = spoil_next_ = false;
 }
 
 void GpsParser::commit(const GpsFix& fix) {
@@ -636,8 +641,12 @@ void GpsParser::on_sentence() {
   if (r != Parse::ok) {
     reject(r == Parse::syntax ? GpsReject::nmea_syntax : GpsReject::nmea_range);
     // The epoch it belongs to is spoiled: the one of its time when that was
-    // readable, else the one open.
-    if (has_time) join_epoch(true, ms);
+    // readable, else (it may be either) the one open and the next.
+    if (has_time) {
+      join_epoch(true, ms);
+    } else {
+      spoil_next_ = true;
+    }
     if (epoch_.open) epoch_.spoiled = true;
     return;
   }
@@ -653,6 +662,8 @@ void GpsParser::join_epoch(bool has_time, uint32_t ms) {
   epoch_ = Epoch{};
   epoch_.open = epoch_.has_time = true;
   epoch_.ms = ms;
+  epoch_.spoiled = spoil_next_;
+  spoil_next_ = false;
 }
 
 void GpsParser::close_epoch() {

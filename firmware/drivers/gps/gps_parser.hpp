@@ -223,7 +223,8 @@ class GpsParser {
   size_t rescan_len_ = 0;
   size_t rescan_pos_ = 0;
   bool rescanning_ = false;
-  bool gsa_bad_ = false;  // a rejected GSA since the last NMEA commit
+  bool gsa_bad_ = false;     // a rejected GSA since the last NMEA commit
+  bool spoil_next_ = false;  // a rejected sentence whose time was unreadable
   Epoch epoch_;
   gps_detail::Gsa gsa_;
   bool gsa_fresh_ = false;  // a GSA since the last NMEA commit
