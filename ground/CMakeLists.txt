@@ -12,6 +12,7 @@ add_library(swarmsat_ground_lib STATIC
   decode.cpp
   downlink.cpp
   downlink_archive.cpp
+  gps_replay.cpp
   key_file.cpp
   record_types.cpp
   reply.cpp

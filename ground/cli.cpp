@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <set>
@@ -17,6 +18,7 @@
 #include "ground/decode.hpp"
 #include "ground/downlink.hpp"
 #include "ground/error.hpp"
+#include "ground/gps_replay.hpp"
 #include "ground/key_file.hpp"
 #include "ground/record_types.hpp"
 #include "ground/script.hpp"
@@ -254,6 +256,30 @@ int cmd_downlink(const Args& a, Streams io) {
   return session.complete() ? kExitOk : kExitPartial;
 }
 
+// -------------------------------------------------------------- gps-replay
+
+int cmd_gps_replay(const Args& a, Streams io) {
+  if (a.positional.size() != 1) throw InputError("give one capture FILE ('-' for stdin)");
+  const std::string& path = a.positional[0];
+  Bytes file;
+  if (path == "-") {
+    file.assign(std::istreambuf_iterator<char>(io.in), std::istreambuf_iterator<char>());
+    if (io.in.bad()) throw InputError("stdin: read error");
+  } else {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot read the capture file");
+    file.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (in.bad()) throw InputError(path + ": read error");
+  }
+  const Bytes stream = strip_capture_comments(file);
+  const uint64_t comments = file.size() - stream.size();
+  GpsReplaySummary s = replay_gps_stream(stream, io.out, comments);
+  s.comment_bytes = comments;
+  io.out.flush();
+  io.err << format_gps_summary(path == "-" ? "stdin" : path, s);
+  return kExitOk;
+}
+
 // ------------------------------------------------------------------ keygen
 
 int cmd_keygen(const Args& a, Streams io) {
@@ -313,6 +339,12 @@ std::string usage() {
          "      every burst; keep records.bin + coverage.txt in DIR (a later run resumes), one\n"
          "      CSV per record type and summary.json. --to-seq default: the newest record when\n"
          "      the first session starts. Exit 3 when the range is only partly received.\n"
+         "  gps-replay FILE\n"
+         "      Feed a captured GPS receiver byte stream (raw UART bytes, NMEA and SkyTraq binary;\n"
+         "      '#' comment lines at the top skipped; '-' reads stdin) through the flight GPS\n"
+         "      driver and print one JSON line per committed record (time, ECEF position and\n"
+         "      velocity, lat/lon/alt, fix mode, satellites, DOPs); a summary with every\n"
+         "      rejection reason on stderr (docs/formats/gps.md).\n"
          "  keygen --out FILE\n"
          "      Write a new random 32-byte key file (mode 0600; never overwrites).\n"
          "\n"
@@ -320,7 +352,8 @@ std::string usage() {
          "  0  done\n"
          "  1  failure: I/O (sequence file, socket), the simulator closed or broke the protocol,\n"
          "     or a station action could not be carried out (see the log's error/refused lines)\n"
-         "  2  bad input: usage, unreadable or malformed packet/key/sequence/script file,\n"
+         "  2  bad input: usage, unreadable or malformed packet/key/sequence/script file\n"
+         "     or GPS capture,\n"
          "     unknown or out-of-bounds command, --seq not above the last used\n"
          "  3  downlink: the run ended with part of the range still missing (listed)\n";
 }
@@ -361,9 +394,10 @@ int run_cli(const std::vector<std::string>& args, Streams io) {
                                       "--max-sessions", "--log", "--connect-timeout"},
                                      {}),
                           io);
+    if (sub == "gps-replay") return cmd_gps_replay(parse_args(args, 1, {}, {}), io);
     if (sub == "keygen") return cmd_keygen(parse_args(args, 1, {"--out"}, {}), io);
     throw InputError("unknown subcommand '" + sub +
-                     "' (decode, sign, station, downlink, keygen; see --help)");
+                     "' (decode, sign, station, downlink, gps-replay, keygen; see --help)");
   } catch (const InputError& e) {
     io.err << prog << " " << sub << ": " << e.what() << "\n";
     return kExitBadInput;
