@@ -268,7 +268,11 @@ int cmd_gps_replay(const Args& a, Streams io) {
   } else {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path + ": cannot read the capture file");
-    file.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    try {
+      file.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } catch (const std::exception&) {  // libstdc++ throws from underflow() for a directory
+      throw InputError(path + ": cannot read the capture file");
+    }
     if (in.bad()) throw InputError(path + ": read error");
   }
   const Bytes stream = strip_capture_comments(file);

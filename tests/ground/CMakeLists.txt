@@ -12,6 +12,7 @@ add_executable(test_ground
   test_ground_station.cpp
   test_ground_cli.cpp
   test_ground_downlink.cpp
+  test_ground_gps.cpp
   ${PROJECT_SOURCE_DIR}/tests/unit/support/invariant.cpp)
 target_include_directories(test_ground PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_ground PRIVATE swarmsat_ground_lib GTest::gtest_main)
