@@ -54,6 +54,9 @@ swarmsat_fuzz_freestanding(fz_beacon ${SWARMSAT_ROOT}/firmware/comms/beacon.cpp)
 swarmsat_fuzz_freestanding(fz_boot_record ${SWARMSAT_ROOT}/firmware/app/boot_record.cpp
                            ${SWARMSAT_ROOT}/firmware/app/two_copy_region.cpp)
 swarmsat_fuzz_freestanding(fz_config_parse ${SWARMSAT_ROOT}/firmware/app/config_parse.cpp)
+# The GPS receiver's UART stream (NMEA + SkyTraq binary).
+swarmsat_fuzz_freestanding(fz_gps ${SWARMSAT_ROOT}/firmware/drivers/gps/gps_parser.cpp
+                           ${SWARMSAT_ROOT}/firmware/drivers/gps/skytraq.cpp)
 # The uplink command path: frames, tables, authenticator, sequence store, replies.
 swarmsat_fuzz_freestanding(fz_commands
   ${SWARMSAT_ROOT}/firmware/comms/command_frame.cpp
@@ -100,6 +103,7 @@ swarmsat_fuzz_target(config_parse fz_config_parse)
 swarmsat_fuzz_target(scenario fz_scenario)
 swarmsat_fuzz_target(command_parser fz_commands)
 swarmsat_fuzz_target(ground_decode fz_ground fz_commands fz_beacon)
+swarmsat_fuzz_target(gps_parser fz_gps)
 
 # Writes the seed corpora of command_parser and ground_decode (valid signed
 # frames, replies, beacons as text) without python, which CI does not have:

@@ -335,8 +335,10 @@ TEST(GpsParser, TruncatedFramesCommitNothingAndLoseNothingAfterThem) {
   EXPECT_EQ(r.rejected(GpsReject::nmea_framing), 2u);
   ASSERT_EQ(r.rec.fixes.size(), 1u);
   EXPECT_EQ(r.rec.fixes[0].source, GpsSource::binary);
-  r.parser.finish();  // the RMC-only epoch of 12:35:19
-  EXPECT_EQ(r.rec.fixes.size(), 2u);
+  r.parser.finish();  // the RMC-only epoch of 12:35:19: its time only
+  ASSERT_EQ(r.rec.fixes.size(), 2u);
+  EXPECT_TRUE(r.rec.fixes[1].time_valid);
+  EXPECT_FALSE(r.rec.fixes[1].fix_valid);
   // Every prefix of a frame, ended there, commits nothing.
   for (const GpsBytes& frame : {nav, bytes(nmea(kRmc)), ack(0x09)}) {
     for (size_t k = 0; k < frame.size(); ++k) {

@@ -689,7 +689,9 @@ void GpsParser::close_epoch() {
     f.utc_day = e.rmc.day;
   }
   f.time_valid = f.has_utc_time && f.has_utc_date;
-  bool fix = e.has_gga ? quality_is_fix(e.gga.quality) : (e.has_rmc && e.rmc.active);
+  // A position needs GGA (quality, satellites, altitude): an epoch of RMC
+  // alone gives its time only.
+  bool fix = e.has_gga && quality_is_fix(e.gga.quality);
   if (e.has_rmc) fix = fix && e.rmc.active;
   if (gsa) fix = fix && gsa_.fix_type >= 2;
   if (e.has_gga) {
@@ -715,17 +717,17 @@ void GpsParser::close_epoch() {
     if (gsa) {
       f.mode = gsa_.fix_type == 2 ? GpsFixMode::fix_2d : dgps ? GpsFixMode::fix_3d_dgps : GpsFixMode::fix_3d;
     } else {
-      f.mode = !e.has_gga ? GpsFixMode::fix_2d : dgps ? GpsFixMode::fix_3d_dgps : GpsFixMode::fix_3d;
+      f.mode = dgps ? GpsFixMode::fix_3d_dgps : GpsFixMode::fix_3d;  // GGA has an altitude
     }
-    if (e.has_gga && f.mode != GpsFixMode::fix_2d && e.gga.satellites < 4) {
+    if (f.mode != GpsFixMode::fix_2d && e.gga.satellites < 4) {
       reject(GpsReject::nmea_inconsistent);  // a 3D fix from three satellites
       return;
     }
     f.fix_valid = true;
     f.has_geodetic = true;
-    f.lat_e7 = e.has_gga ? e.gga.lat_e7 : e.rmc.lat_e7;
-    f.lon_e7 = e.has_gga ? e.gga.lon_e7 : e.rmc.lon_e7;
-    if (e.has_gga && e.gga.has_alt) {
+    f.lat_e7 = e.gga.lat_e7;
+    f.lon_e7 = e.gga.lon_e7;
+    if (e.gga.has_alt) {
       f.has_alt_msl = true;
       f.alt_msl_cm = e.gga.alt_msl_cm;
       if (e.gga.has_sep) {
