@@ -14,7 +14,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <vector>
 
 #include "firmware/drivers/gps/gps_parser.hpp"
@@ -108,7 +107,22 @@ void fix_checksums(std::vector<uint8_t>& s) {
   }
 }
 
-bool same(const GpsFix& a, const GpsFix& b) { return std::memcmp(&a, &b, sizeof(GpsFix)) == 0; }
+// Field by field (memcmp would compare padding).
+bool same(const GpsFix& a, const GpsFix& b) {
+  bool eq = a.source == b.source && a.time_valid == b.time_valid && a.fix_valid == b.fix_valid &&
+            a.mode == b.mode && a.satellites == b.satellites && a.has_gps_time == b.has_gps_time &&
+            a.gps_week == b.gps_week && a.tow_cs == b.tow_cs && a.has_utc_date == b.has_utc_date &&
+            a.utc_year == b.utc_year && a.utc_month == b.utc_month && a.utc_day == b.utc_day &&
+            a.has_utc_time == b.has_utc_time && a.utc_ms_of_day == b.utc_ms_of_day &&
+            a.has_ecef == b.has_ecef && a.has_geodetic == b.has_geodetic && a.lat_e7 == b.lat_e7 &&
+            a.lon_e7 == b.lon_e7 && a.has_alt_ellipsoid == b.has_alt_ellipsoid &&
+            a.alt_ellipsoid_cm == b.alt_ellipsoid_cm && a.has_alt_msl == b.has_alt_msl &&
+            a.alt_msl_cm == b.alt_msl_cm && a.has_ground_track == b.has_ground_track &&
+            a.speed_cm_s == b.speed_cm_s && a.course_cdeg == b.course_cdeg && a.gdop == b.gdop &&
+            a.pdop == b.pdop && a.hdop == b.hdop && a.vdop == b.vdop && a.tdop == b.tdop;
+  for (int i = 0; i < 3; ++i) eq = eq && a.ecef_cm[i] == b.ecef_cm[i] && a.ecef_vel_cm_s[i] == b.ecef_vel_cm_s[i];
+  return eq;
+}
 
 }  // namespace
 
