@@ -122,7 +122,7 @@ struct GpsCounters {
   uint32_t rejected[kGpsRejectCount] = {};
   uint32_t total_rejected() const {
     uint32_t n = 0;
-    for (uint32_t r : rejected) n += r;
+    for (uint32_t r : rejected) n += r;  // cppcheck-suppress useStlAlgorithm
     return n;
   }
 };
