@@ -151,8 +151,8 @@ std::string format_gps_summary(const std::string& name, const GpsReplaySummary& 
   o << "gps-replay " << name << ": " << c.bytes << " bytes (" << c.garbage_bytes << " outside frames), "
     << c.sentences << " NMEA sentences, " << c.binary_frames << " binary frames, " << c.ignored
     << " ignored; " << c.fixes << " records (" << c.position_fixes << " with a position, "
-    << (c.fixes - c.position_fixes) << " time only), " << c.empty_epochs << " empty; " << c.acks
-    << " ACK, " << c.nacks << " NACK; rejected " << c.total_rejected();
+    << (c.fixes - c.position_fixes) << " time only), " << c.empty_epochs << " empty; " << c.acks << " ACK, "
+    << c.nacks << " NACK; rejected " << c.total_rejected();
   for (size_t i = 0; i < drivers::kGpsRejectCount; ++i)
     o << " " << drivers::to_string(static_cast<drivers::GpsReject>(i)) << "=" << c.rejected[i];
   o << "\n";

@@ -120,7 +120,8 @@ bool same(const GpsFix& a, const GpsFix& b) {
             a.alt_msl_cm == b.alt_msl_cm && a.has_ground_track == b.has_ground_track &&
             a.speed_cm_s == b.speed_cm_s && a.course_cdeg == b.course_cdeg && a.gdop == b.gdop &&
             a.pdop == b.pdop && a.hdop == b.hdop && a.vdop == b.vdop && a.tdop == b.tdop;
-  for (int i = 0; i < 3; ++i) eq = eq && a.ecef_cm[i] == b.ecef_cm[i] && a.ecef_vel_cm_s[i] == b.ecef_vel_cm_s[i];
+  for (int i = 0; i < 3; ++i)
+    eq = eq && a.ecef_cm[i] == b.ecef_cm[i] && a.ecef_vel_cm_s[i] == b.ecef_vel_cm_s[i];
   return eq;
 }
 

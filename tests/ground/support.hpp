@@ -16,6 +16,7 @@
 
 #include "firmware/comms/command_frame.hpp"
 #include "ground/bytes.hpp"
+#include "ground/decode.hpp"
 #include "ground/key_file.hpp"
 
 namespace swarmsat::ground::test {
@@ -33,6 +34,15 @@ inline std::string read_file(const std::string& path) {
   ss << in.rdbuf();
   return ss.str();
 }
+// One JSON object per line of a tool's output.
+inline std::vector<Json> json_lines(const std::string& out) {
+  std::vector<Json> v;
+  std::istringstream in(out);
+  std::string l;
+  while (std::getline(in, l)) v.push_back(Json::parse(l));
+  return v;
+}
+
 inline void write_file(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
 }

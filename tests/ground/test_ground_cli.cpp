@@ -14,18 +14,11 @@ namespace {
 using namespace swarmsat;
 using namespace swarmsat::ground;
 using swarmsat::ground::test::golden_beacons;
+using swarmsat::ground::test::json_lines;
 using swarmsat::ground::test::run_tool;
 using swarmsat::ground::test::TempDir;
 using swarmsat::ground::test::test_key_path;
 using swarmsat::ground::test::write_file;
-
-std::vector<Json> json_lines(const std::string& out) {
-  std::vector<Json> v;
-  std::istringstream in(out);
-  std::string l;
-  while (std::getline(in, l)) v.push_back(Json::parse(l));
-  return v;
-}
 
 TEST(GroundCli, HelpListsSubcommandsAndExitCodes) {
   const auto r = run_tool({"--help"});

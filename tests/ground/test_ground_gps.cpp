@@ -15,18 +15,11 @@ namespace {
 using namespace swarmsat;
 using namespace swarmsat::ground;
 using swarmsat::ground::test::run_tool;
+using swarmsat::ground::test::json_lines;
 using swarmsat::ground::test::TempDir;
 using swarmsat::ground::test::write_file;
 
 std::string capture_path() { return std::string(SWARMSAT_SOURCE_DIR) + "/tests/ground/data/gps_capture.bin"; }
-
-std::vector<Json> json_lines(const std::string& out) {
-  std::vector<Json> v;
-  std::istringstream in(out);
-  std::string l;
-  while (std::getline(in, l)) v.push_back(Json::parse(l));
-  return v;
-}
 
 TEST(GroundGps, ReplaysTheCaptureFile) {
   const auto r = run_tool({"gps-replay", capture_path()});

@@ -79,7 +79,8 @@ TEST(GpsSkytraq, CommandFramesMatchTheReferenceExamples) {
                             sizeof(out));
   EXPECT_EQ(GpsBytes(out, out + n), (GpsBytes{0xA0, 0xA1, 0x00, 0x03, 0x0E, 0x01, 0x00, 0x0F, 0x0D, 0x0A}));
   n = skytraq::encode_frame(
-      cmd, skytraq::configure_message_type(skytraq::MessageType::binary, skytraq::Attribute::ram_and_flash, cmd),
+      cmd,
+      skytraq::configure_message_type(skytraq::MessageType::binary, skytraq::Attribute::ram_and_flash, cmd),
       out, sizeof(out));
   EXPECT_EQ(GpsBytes(out, out + n), (GpsBytes{0xA0, 0xA1, 0x00, 0x03, 0x09, 0x02, 0x01, 0x0A, 0x0D, 0x0A}));
   n = skytraq::configure_nmea({}, skytraq::Attribute::ram, cmd);
@@ -264,7 +265,8 @@ GpsBytes mixed_stream() {
   NavFields n2;
   n2.tow_cs += 100;
   return cat({bytes(nmea(kGga) + nmea(kGsa)), nav_frame(), bytes(nmea(kGsv)), ack(0x09), bytes(nmea(kRmc)),
-              nav_frame(n2), bytes(nmea("GPGGA,123520.000,4807.0381,N,01131.0000,E,1,08,0.9,545.5,M,46.9,M,,0000"))});
+              nav_frame(n2),
+              bytes(nmea("GPGGA,123520.000,4807.0381,N,01131.0000,E,1,08,0.9,545.5,M,46.9,M,,0000"))});
 }
 
 TEST(GpsParser, InterleavedStreamGivesTheSameFixesHoweverItIsSplit) {
@@ -389,9 +391,8 @@ TEST(GpsParser, AbsurdButChecksumValidNavDataCommitsNothing) {
     n.alt_m += 50000;
   });
   add("20 km/s", [](NavFields& n) { n.vel_cm_s[2] = 2000000; });
-  add("12 km/s over three axes", [](NavFields& n) {
-    n.vel_cm_s[0] = n.vel_cm_s[1] = n.vel_cm_s[2] = 700000;
-  });
+  add("12 km/s over three axes",
+      [](NavFields& n) { n.vel_cm_s[0] = n.vel_cm_s[1] = n.vel_cm_s[2] = 700000; });
   add("PDOP 0", [](NavFields& n) { n.dop[1] = 0; });
   add("GDOP 655.35", [](NavFields& n) { n.dop[0] = 65535; });
   for (const auto& [what, n] : cases) {
@@ -456,7 +457,8 @@ TEST(GpsParser, AbsurdButChecksumValidNmeaCommitsNothing) {
     EXPECT_TRUE(r.rec.fixes.empty()) << what;
   }
   // GSA: PDOP 0 with a 3D fix, fix type 4.
-  for (const char* gsa : {"GPGSA,A,3,04,05,,09,12,,,24,,,,,0.0,1.3,2.1", "GPGSA,A,4,04,05,,09,12,,,24,,,,,2.5,1.3,2.1"}) {
+  for (const char* gsa :
+       {"GPGSA,A,3,04,05,,09,12,,,24,,,,,0.0,1.3,2.1", "GPGSA,A,4,04,05,,09,12,,,24,,,,,2.5,1.3,2.1"}) {
     ParserRun r;
     feed(r.parser, bytes(nmea(kGga) + nmea(gsa) + nmea(kRmc)));
     r.parser.finish();

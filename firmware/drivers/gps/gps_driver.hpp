@@ -32,9 +32,9 @@
 namespace swarmsat::drivers {
 
 struct GpsDriverConfig {
-  uint32_t ack_timeout_us = 1000000;   // replies come within a few hundred ms at 9600 baud
-  uint32_t warmup_us = 2000000;        // after EN_GPS goes high (the PyCubed examples wait 2 s)
-  uint32_t max_bytes_per_poll = 512;   // ~0.5 s of 9600 baud; the rest waits for the next poll
+  uint32_t ack_timeout_us = 1000000;  // replies come within a few hundred ms at 9600 baud
+  uint32_t warmup_us = 2000000;       // after EN_GPS goes high (the PyCubed examples wait 2 s)
+  uint32_t max_bytes_per_poll = 512;  // ~0.5 s of 9600 baud; the rest waits for the next poll
 };
 
 enum class GpsCommandState : uint8_t { idle, pending, acked, nacked, timed_out };
@@ -42,13 +42,13 @@ const char* to_string(GpsCommandState s);
 
 struct GpsDriverCounters {
   uint32_t commands_sent = 0;
-  uint32_t acks = 0;            // replies to the command in flight
+  uint32_t acks = 0;  // replies to the command in flight
   uint32_t nacks = 0;
   uint32_t ack_timeouts = 0;
-  uint32_t stray_replies = 0;   // an ACK/NACK for no command, or another one
-  uint32_t write_errors = 0;    // the UART refused the command
-  uint32_t busy_refusals = 0;   // a command while one was in flight, off or warming up
-  uint32_t bad_commands = 0;    // an argument the receiver does not accept
+  uint32_t stray_replies = 0;  // an ACK/NACK for no command, or another one
+  uint32_t write_errors = 0;   // the UART refused the command
+  uint32_t busy_refusals = 0;  // a command while one was in flight, off or warming up
+  uint32_t bad_commands = 0;   // an argument the receiver does not accept
   uint32_t power_ons = 0;
   uint32_t power_offs = 0;
   uint32_t poll_limit_hits = 0;  // a poll stopped at max_bytes_per_poll

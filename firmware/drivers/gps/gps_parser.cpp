@@ -280,8 +280,7 @@ void GpsParser::step(uint8_t b) {
       }
       ++counters_.binary_frames;
       on_binary();
-      state_ = State::hunt;
-      frame_len_ = 0;
+      end_frame();
       break;
     case State::nmea_body:
       if (b == '*') {
@@ -320,8 +319,7 @@ void GpsParser::step(uint8_t b) {
         }
         ++counters_.sentences;
         on_sentence();
-        state_ = State::hunt;
-        frame_len_ = 0;
+        end_frame();
       } else {
         fail(GpsReject::nmea_framing);
       }
@@ -398,8 +396,7 @@ void GpsParser::decode_nav(const uint8_t* m, size_t len) {
     reject(GpsReject::bin_range);
     return;
   }
-  const bool time_ok =
-      f.gps_week >= lim::kMinWeek && f.gps_week <= lim::kMaxWeek && f.tow_cs < lim::kWeekCs;
+  const bool time_ok = f.gps_week >= lim::kMinWeek && f.gps_week <= lim::kMaxWeek && f.tow_cs < lim::kWeekCs;
   f.mode = static_cast<GpsFixMode>(mode);
   if (f.mode == GpsFixMode::none) {
     // No position: the record is worth committing only for its time; the
@@ -439,7 +436,8 @@ void GpsParser::decode_nav(const uint8_t* m, size_t len) {
     }
   }
   if (ok) {
-    const auto rmin = static_cast<uint64_t>(lim::kMinRadiusCm), rmax = static_cast<uint64_t>(lim::kMaxRadiusCm);
+    const auto rmin = static_cast<uint64_t>(lim::kMinRadiusCm),
+               rmax = static_cast<uint64_t>(lim::kMaxRadiusCm);
     const auto vmax = static_cast<uint64_t>(lim::kMaxSpeedCmS);
     ok = r2 >= rmin * rmin && r2 <= rmax * rmax && v2 <= vmax * vmax;
     // The geodetic height must agree with the ECEF position.
@@ -570,7 +568,8 @@ Parse decode_gsa(const FieldList& f, Gsa& g) {
     if (!f[i].empty() && !parse_uint(f[i], 999, v)) return Parse::syntax;
   const Parse r = worst(worst(parse_dop(f[15], g.pdop), parse_dop(f[16], g.hdop)), parse_dop(f[17], g.vdop));
   if (r != Parse::ok) return r;
-  if (g.fix_type >= 2 && (g.pdop == 0 || g.hdop == 0 || (g.fix_type == 3 && g.vdop == 0))) return Parse::range;
+  if (g.fix_type >= 2 && (g.pdop == 0 || g.hdop == 0 || (g.fix_type == 3 && g.vdop == 0)))
+    return Parse::range;
   return Parse::ok;
 }
 

@@ -46,8 +46,8 @@ inline constexpr int32_t kMaxAltitudeCm = 170000000;  // 1700 km
 // radii (6356.752 and 6378.137 km), give or take the tilt of the normal.
 inline constexpr int64_t kMinSurfaceRadiusCm = 635600000;
 inline constexpr int64_t kMaxSurfaceRadiusCm = 637900000;
-inline constexpr uint16_t kMinWeek = 1700;  // 2012-08: older than any Venus8 capture
-inline constexpr uint16_t kMaxWeek = 4095;  // 2058
+inline constexpr uint16_t kMinWeek = 1700;     // 2012-08: older than any Venus8 capture
+inline constexpr uint16_t kMaxWeek = 4095;     // 2058
 inline constexpr uint32_t kWeekCs = 60480000;  // time of week < 604800 s
 inline constexpr uint16_t kMaxDop = 9999;      // 99.99: receivers' "no DOP"
 inline constexpr uint8_t kMaxSatellites = 99;
@@ -60,7 +60,7 @@ struct GpsFix {
   bool time_valid = false;  // binary: week + TOW; NMEA: RMC date + time
   bool fix_valid = false;   // position (and velocity, binary) below are meaningful
   GpsFixMode mode = GpsFixMode::none;
-  uint8_t satellites = 0;   // used in the fix (binary: SVs in fix; NMEA: GGA)
+  uint8_t satellites = 0;  // used in the fix (binary: SVs in fix; NMEA: GGA)
 
   // Binary: GPS time.
   bool has_gps_time = false;
@@ -99,10 +99,10 @@ enum class GpsReject : uint8_t {
   nmea_inconsistent,  // the sentences of one epoch disagree, or one of them was rejected
   bin_length,         // payload length 0 or above kMaxBinaryPayload
   bin_checksum,
-  bin_trailer,        // no 0D 0A after the checksum
-  bin_field_length,   // a known message with the wrong length
-  bin_range,          // checksum fine, a field is out of range
-  truncated,          // a frame still open at finish() (end of stream, power off)
+  bin_trailer,       // no 0D 0A after the checksum
+  bin_field_length,  // a known message with the wrong length
+  bin_range,         // checksum fine, a field is out of range
+  truncated,         // a frame still open at finish() (end of stream, power off)
   count_
 };
 inline constexpr size_t kGpsRejectCount = static_cast<size_t>(GpsReject::count_);
@@ -110,13 +110,13 @@ const char* to_string(GpsReject r);
 
 struct GpsCounters {
   uint64_t bytes = 0;
-  uint64_t garbage_bytes = 0;  // outside any frame (noise, a lost sync)
-  uint32_t sentences = 0;      // NMEA sentences with a good checksum
-  uint32_t binary_frames = 0;  // binary frames with a good checksum and trailer
-  uint32_t ignored = 0;        // good frames of a type not decoded (GSV, 0x80, ...)
-  uint32_t fixes = 0;          // records committed (fix or time only)
-  uint32_t position_fixes = 0; // ... of which fix_valid
-  uint32_t empty_epochs = 0;   // valid but neither time nor fix: nothing committed
+  uint64_t garbage_bytes = 0;   // outside any frame (noise, a lost sync)
+  uint32_t sentences = 0;       // NMEA sentences with a good checksum
+  uint32_t binary_frames = 0;   // binary frames with a good checksum and trailer
+  uint32_t ignored = 0;         // good frames of a type not decoded (GSV, 0x80, ...)
+  uint32_t fixes = 0;           // records committed (fix or time only)
+  uint32_t position_fixes = 0;  // ... of which fix_valid
+  uint32_t empty_epochs = 0;    // valid but neither time nor fix: nothing committed
   uint32_t acks = 0;
   uint32_t nacks = 0;
   uint32_t rejected[kGpsRejectCount] = {};
@@ -161,7 +161,7 @@ struct Gsa {
 
 class GpsParser {
  public:
-  static constexpr size_t kMaxSentence = 120;      // NMEA says 82; margin for long GSA/GSV
+  static constexpr size_t kMaxSentence = 120;       // NMEA says 82; margin for long GSA/GSV
   static constexpr size_t kMaxBinaryPayload = 128;  // 0xA8 is 59; longer messages are not ours
   static constexpr size_t kMaxFields = 24;
 
@@ -184,8 +184,19 @@ class GpsParser {
 
  private:
   enum class State : uint8_t {
-    hunt, bin_sync2, bin_len_hi, bin_len_lo, bin_payload, bin_cs, bin_end1, bin_end2,
-    nmea_body, nmea_cs1, nmea_cs2, nmea_end1, nmea_end2,
+    hunt,
+    bin_sync2,
+    bin_len_hi,
+    bin_len_lo,
+    bin_payload,
+    bin_cs,
+    bin_end1,
+    bin_end2,
+    nmea_body,
+    nmea_cs1,
+    nmea_cs2,
+    nmea_end1,
+    nmea_end2,
   };
   struct Epoch {
     bool open = false, spoiled = false, has_time = false;
@@ -200,6 +211,11 @@ class GpsParser {
   void fail(const GpsReject* why);
   void fail(GpsReject why) { fail(&why); }
   void run_rescan();
+  // A frame was accepted: back to hunting.
+  void end_frame() {
+    state_ = State::hunt;
+    frame_len_ = 0;
+  }
   void on_sentence();
   void on_binary();
   void decode_nav(const uint8_t* m, size_t len);

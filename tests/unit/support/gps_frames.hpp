@@ -42,7 +42,7 @@ struct NavFields {
   uint8_t mode = 2;  // 3D
   uint8_t svs = 9;
   uint16_t week = 2300;
-  uint32_t tow_cs = 34567800;  // 345678.00 s
+  uint32_t tow_cs = 34567800;                                       // 345678.00 s
   double lat_deg = 37.4275, lon_deg = -122.1697, alt_m = 520000.0;  // 520 km over Stanford
   double msl_minus_ellipsoid_m = 32.0;
   uint16_t dop[5] = {180, 150, 90, 120, 80};  // G, P, H, V, T x 0.01
