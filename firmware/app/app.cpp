@@ -49,9 +49,11 @@ App::App(const Board& board, const AppConfig& cfg)
       downlink_->set_uplink_sink(&*commands_);
     }
   }
+  if (board_.gps_uart) nav_.emplace(*board_.gps_uart, *this, console_, cfg_.name);
   core::Task* const tasks[kTaskCount] = {&health_,   &mode_task_, &heartbeat_, beacon_ ? &*beacon_ : nullptr,
                                          &power_, dosimeter_ ? &*dosimeter_ : nullptr,
-                                         log_task_ ? &*log_task_ : nullptr, downlink_ ? &*downlink_ : nullptr};
+                                         log_task_ ? &*log_task_ : nullptr, downlink_ ? &*downlink_ : nullptr,
+                                         nav_ ? &*nav_ : nullptr};
   for (uint8_t t = 0; t < kTaskCount; ++t) {
     ids_[t] = kNoTask;
     if (!tasks[t]) continue;  // this board lacks the hardware

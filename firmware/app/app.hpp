@@ -25,6 +25,7 @@
 #include "firmware/tasks/health_task.hpp"
 #include "firmware/tasks/heartbeat_task.hpp"
 #include "firmware/tasks/mode_task.hpp"
+#include "firmware/tasks/nav_task.hpp"
 #include "firmware/tasks/power_task.hpp"
 
 namespace swarmsat::app {
@@ -98,6 +99,8 @@ class App final : public CommandPlant {
   const AppConfig& config() const { return cfg_; }
   // The bulk downlink, when the board has the radio and the log flash.
   const tasks::DownlinkTask* downlink() const { return downlink_ ? &*downlink_ : nullptr; }
+  // Navigation (GPS + orbit EKF), when the board has the GPS UART.
+  const tasks::NavTask* nav() const { return nav_ ? &*nav_ : nullptr; }
   static constexpr core::TaskId kNoTask = 0xFF;
   uint32_t refused_transitions() const { return refused_transitions_; }
 
@@ -142,6 +145,7 @@ class App final : public CommandPlant {
   std::optional<CommandHandler> commands_;
   uint8_t downlink_key_[32] = {};
   std::optional<tasks::DownlinkTask> downlink_;  // radio and log flash
+  std::optional<tasks::NavTask> nav_;             // only on boards with the GPS UART
   core::TaskId ids_[kTaskCount] = {};
 };
 

@@ -16,6 +16,7 @@ enum TaskIndex : uint8_t {
   kTaskDosimeter,
   kTaskLog,
   kTaskDownlink,
+  kTaskNav,
   kTaskCount
 };
 
@@ -25,7 +26,8 @@ enum TaskIndex : uint8_t {
 // the reading finished before it.
 // The log last: it records what the others measured in the same instant.
 // The downlink below the beacon, whose reply hands it the radio.
-inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60, 40, 90};
+// Navigation between the dosimeter and the log (its fixes feed the log).
+inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60, 40, 90, 55};
 
 // Periods in milliseconds; a value of 1 means "the configured period"
 // (health_period_ms, heartbeat_period_s, beacon_period_s, battery_sample_s,
@@ -37,15 +39,16 @@ inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60
 // dosimeter every 30 s; its data are the mission's. The downlink task runs
 // only in downlink mode: a 1 s tick to start bursts and watch its session,
 // the rest on the radio's events. The beacon task keeps its grid there but
-// sends nothing (the downlink has the radio).
+// sends nothing (the downlink has the radio). Navigation runs at the GPS
+// rate wherever the GPS is powered (nominal, downlink).
 inline constexpr uint32_t kConfigured = 1;
 inline constexpr uint32_t kTaskPeriodMs[kModeCount][kTaskCount] = {
-    //               health       mode  heartbeat    beacon       power        dosimeter    log          downlink
-    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured, kConfigured, 0},
-    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0},
-    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured, kConfigured, 0},
-    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 1000},
-    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0},
+    //               health       mode  heartbeat    beacon       power        dosimeter    log          downlink nav
+    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured, kConfigured, 0,       0},
+    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0,       1000},
+    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured, kConfigured, 0,       0},
+    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 1000,    1000},
+    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0,       0},
 };
 
 }  // namespace swarmsat::app

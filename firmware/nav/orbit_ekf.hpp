@@ -32,12 +32,13 @@ struct EkfConfig {
   double sigma_pos_m = 10.0;
   double sigma_vel_mps = 1.0;
   // Process noise spectral densities (variance per second of propagation).
-  // Tuned on same-model truth (tests/unit/test_orbit_ekf.cpp: 10x below
-  // the raw fixes, B converging); to be revisited against the simulator's
-  // high-fidelity truth, whose model error asks for more.
-  double q_pos = 1e-6;    // m^2/s
-  double q_vel = 1e-8;    // (m/s)^2/s
-  double q_drag = 1e-12;  // (m^2/kg)^2/s
+  // Tuned against the simulator's high-fidelity truth (EGM96 8x8, Harris-
+  // Priester drag, SRP, Sun, Moon: tests/unit/test_nav_truth.cpp), whose
+  // model error against this filter's J2 model (~1.5e-4 m/s^2) a stiffer
+  // filter (q_vel 1e-8) cannot follow: 10 m mean error there against 2.2 m.
+  double q_pos = 1e-4;    // m^2/s
+  double q_vel = 1e-6;    // (m/s)^2/s
+  double q_drag = 1e-10;  // (m^2/kg)^2/s
   double q_srp = 1e-20;   // (m/s^2)^2/s
   // Initial uncertainty of the parameters, 1 sigma.
   double sigma0_drag = 0.01;   // m^2/kg

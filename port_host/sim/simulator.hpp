@@ -63,6 +63,9 @@ struct NodeSummary {
   // The GPS receiver model (scenario device "gps"): epochs output, of them with a fix.
   bool has_gps = false;
   uint64_t gps_epochs = 0, gps_fixes = 0, gps_commands = 0;
+  // The on-board estimate (NAV lines) against the truth.
+  uint64_t nav_reports = 0;
+  double nav_err_sum_m = 0, nav_err_sq_m2 = 0, nav_err_max_m = 0;
   // With a power model: the battery over the run, and brown-outs.
   bool has_power = false;
   double battery_v_min = 0, battery_v_end = 0, soc_end = 0;
@@ -124,6 +127,7 @@ class Simulator {
   void attach_log_flash(Node& n);
   void write_flash_images();
   void attach_gps(Node& n);
+  void nav_report(Node& n, std::map<std::string, std::string> fields);
   uint64_t radio_base_us(const Node& k) const;
   void advance_power(Node& n, uint64_t t_us);
   void set_radio_load(Node& n, uint64_t t_us);

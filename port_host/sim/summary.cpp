@@ -1,5 +1,6 @@
 #include "port_host/sim/summary.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -108,6 +109,12 @@ std::string summary_json(const SimSummary& s) {
       jn["gps_epochs"] = n.gps_epochs;
       jn["gps_fixes"] = n.gps_fixes;
       jn["gps_commands"] = n.gps_commands;
+    }
+    if (n.nav_reports) {
+      jn["nav_reports"] = n.nav_reports;
+      jn["nav_err_mean_m"] = n.nav_err_sum_m / static_cast<double>(n.nav_reports);
+      jn["nav_err_rms_m"] = std::sqrt(n.nav_err_sq_m2 / static_cast<double>(n.nav_reports));
+      jn["nav_err_max_m"] = n.nav_err_max_m;
     }
     if (n.has_power) {
       jn["battery_v_end"] = n.battery_v_end;

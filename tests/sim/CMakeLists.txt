@@ -122,11 +122,14 @@ swarmsat_sim_test(sim_i2c_stuck SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/i2c_stuck.j
   LOG_LINES "sat fault i2c sda_low bus=0 kind=latched" "DOSIMETER node=sat event=isolated"
             "sat fault i2c sda_released bus=0" "DOSIMETER node=sat event=recovered")
 
-# Issue 6, items 2-3: the truth orbit and the GPS receiver model in a run:
-# EN_GPS on at nominal (t = 61 s), a fix 29 s later, 1 Hz to the end.
+# Issue 6, items 2-5 end to end: the truth orbit, the GPS receiver model
+# (EN_GPS on at nominal, t = 61 s, a fix 29 s later, 1 Hz), the flight GPS
+# driver switching it to binary, and the on-board EKF, whose NAV estimate
+# the simulator compares with the truth (10 m fixes; the filter ~2.5 m).
 swarmsat_sim_test(sim_gps_truth SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/gps_truth.json
   CHECKS "sat:exit_code:EQ:0" "sat:gps_epochs:GE:3530" "sat:gps_epochs:LE:3540" "sat:gps_fixes:GE:3500"
-  LOG_LINES "sat power gps on")
+         "sat:gps_commands:GE:1" "sat:nav_reports:GE:55" "sat:nav_err_rms_m:LE:5" "sat:nav_err_max_m:LE:12"
+  LOG_LINES "sat power gps on" "NAV node=sat gps_ms=")
 
 # Radios that hear each other while the others run ahead: every window hears
 # the next slot's beacon; strict lockstep must give the very same log.

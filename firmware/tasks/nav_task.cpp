@@ -1,0 +1,102 @@
+#include "firmware/tasks/nav_task.hpp"
+
+#include <cmath>
+
+#include "firmware/core/line_writer.hpp"
+#include "firmware/nav/solar_system.hpp"
+#include "firmware/nav/time_frames.hpp"
+
+namespace swarmsat::tasks {
+namespace {
+
+bool gps_powered_in(app::Mode m) { return m == app::Mode::nominal || m == app::Mode::downlink; }
+
+// A gap after which the filter starts again from the next fix rather than
+// coast: twice the longest outage the tests fly (20 min) is plenty.
+constexpr double kMaxCoastS = 2400.0;
+
+}  // namespace
+
+void NavTask::on_fix(const drivers::GpsFix& fix) {
+  if (!fix.fix_valid || !fix.has_ecef || !fix.has_gps_time || fix.mode < drivers::GpsFixMode::fix_3d) {
+    ++stats_.fixes_skipped;
+    return;
+  }
+  const double tow_s = static_cast<double>(fix.tow_cs) / 100.0;
+  const double t = static_cast<double>(fix.gps_week) * 604800.0 + tow_s;  // GPS seconds
+  const double jd = nav::julian_date_of_gps(fix.gps_week, tow_s);
+  const double theta = nav::gmst_rad(jd);
+  const nav::Vec3 re{fix.ecef_cm[0] / 100.0, fix.ecef_cm[1] / 100.0, fix.ecef_cm[2] / 100.0};
+  const nav::Vec3 ve{fix.ecef_vel_cm_s[0] / 100.0, fix.ecef_vel_cm_s[1] / 100.0, fix.ecef_vel_cm_s[2] / 100.0};
+  nav::Vec3 ri, vi;
+  nav::ecef_to_eci(theta, re, ve, ri, vi);
+  if (t - env_time_s_ > 60.0 || t < env_time_s_) {  // the Sun and Moon, once a minute
+    env_ = {nav::sun_position(jd), nav::moon_position(jd)};
+    env_time_s_ = t;
+  }
+  if (ekf_.initialised() && (t <= ekf_.time_s() || t - ekf_.time_s() > kMaxCoastS)) {
+    ++stats_.filter_resets;
+    ekf_ = nav::OrbitEkf<float>(ekf_.config());
+  }
+  ++stats_.fixes_used;
+  if (!ekf_.initialised()) {
+    ekf_.initialise(t, ri, vi, true);
+    return;
+  }
+  ekf_.predict_to(t, env_);
+  (void)ekf_.update(ri, &vi);
+}
+
+void NavTask::report(uint64_t now_us) {
+  if (!ekf_.initialised()) return;
+  // ECEF at the estimate's own time (the last fix's GPS second).
+  const double t = ekf_.time_s();
+  const uint32_t week = static_cast<uint32_t>(t / 604800.0);
+  const double jd = nav::julian_date_of_gps(week, t - week * 604800.0);
+  nav::Vec3 re, ve;
+  nav::eci_to_ecef(nav::gmst_rad(jd), ekf_.position(), ekf_.velocity(), re, ve);
+  const double sp = static_cast<double>(ekf_.covariance(0, 0) + ekf_.covariance(1, 1) + ekf_.covariance(2, 2));
+  LineWriter<200> w;
+  w.str("NAV").kv("node", node_).kv("gps_ms", static_cast<uint64_t>(t * 1000.0));
+  w.str(" x_cm=").i64(static_cast<int64_t>(re.x * 100.0)).str(" y_cm=").i64(static_cast<int64_t>(re.y * 100.0));
+  w.str(" z_cm=").i64(static_cast<int64_t>(re.z * 100.0));
+  w.kv("sigma_cm", static_cast<uint64_t>(sp > 0 ? std::sqrt(sp) * 100.0 : 0.0));
+  w.kv("fixes", stats_.fixes_used).kv("rejected", ekf_.stats().rejected).kv("t_ms", now_us / 1000);
+  console_.line(w);
+  ++stats_.reports;
+}
+
+void NavTask::run(const core::RunContext& ctx) {
+  // A mode change may have switched the receiver off and on (the task does
+  // not run in the modes without GPS): it forgets its configuration then.
+  if (modes_.mode_entered_us() != mode_seen_us_) {
+    mode_seen_us_ = modes_.mode_entered_us();
+    gps_was_on_ = false;
+    binary_requested_ = false;
+  }
+  if (!gps_powered_in(modes_.mode())) return;
+  if (!gps_was_on_) {
+    gps_was_on_ = true;
+    next_report_us_ = ctx.now_us + uint64_t{report_period_s_} * 1000000;
+  }
+  (void)gps_.poll(ctx.now_us);
+  // Binary output once per power-on; again after a NACK or a lost ACK.
+  const drivers::GpsCommandState cs = gps_.command_state();
+  if (cs == drivers::GpsCommandState::nacked || cs == drivers::GpsCommandState::timed_out) {
+    if (binary_requested_) ++stats_.config_failures;
+    binary_requested_ = false;
+  }
+  if (!binary_requested_ && cs != drivers::GpsCommandState::pending) {
+    if (gps_.set_message_type(drivers::skytraq::MessageType::binary, drivers::skytraq::Attribute::ram,
+                              ctx.now_us) == Status::ok) {
+      binary_requested_ = true;
+      ++stats_.config_attempts;
+    }
+  }
+  if (ctx.now_us >= next_report_us_) {
+    report(ctx.now_us);
+    next_report_us_ += uint64_t{report_period_s_} * 1000000;
+  }
+}
+
+}  // namespace swarmsat::tasks

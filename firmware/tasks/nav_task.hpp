@@ -1,0 +1,66 @@
+// Navigation (issue 6 item 5): GPS fixes into the orbit EKF at the GPS
+// rate. Runs every second while the GPS is powered (nominal and downlink
+// modes): asks the receiver once for binary output (0xA8 carries ECEF
+// position and velocity; NMEA has no velocity), drains the receiver's bytes
+// through the driver (bounded per run), and feeds every committed 3D fix
+// with GPS time to the filter (firmware/nav/orbit_ekf.hpp): the first one
+// initialises it, the next ones propagate it to the fix's time and update
+// it. Every `report_period_s` it prints the estimate on the console
+// ("NAV ..."), in ECEF at the estimate's GPS time, which the simulator
+// compares with its truth. Never blocks: the configuration command's ACK is
+// awaited across runs (the driver's bounded deadline).
+#pragma once
+#include <cstdint>
+
+#include "firmware/app/console.hpp"
+#include "firmware/app/mode_control.hpp"
+#include "firmware/core/scheduler.hpp"
+#include "firmware/drivers/gps/gps_driver.hpp"
+#include "firmware/nav/orbit_ekf.hpp"
+#include "hal/uart.hpp"
+
+namespace swarmsat::tasks {
+
+struct NavStats {
+  uint32_t fixes_used = 0;       // 3D fixes with GPS time given to the filter
+  uint32_t fixes_skipped = 0;    // committed records without a 3D fix, ECEF or GPS time
+  uint32_t filter_resets = 0;    // re-initialised (time going backwards, or after a long gap)
+  uint32_t config_attempts = 0;  // binary output requested
+  uint32_t config_failures = 0;  // NACK or no ACK
+  uint32_t reports = 0;
+};
+
+class NavTask final : public core::Task, private drivers::GpsListener {
+ public:
+  NavTask(hal::Uart& gps_uart, const app::ModeControl& modes, app::Console& console, const char* node,
+          uint32_t report_period_s = 60)
+      : modes_(modes), console_(console), node_(node), report_period_s_(report_period_s),
+        gps_(gps_uart, nullptr, {}, this) {}
+  const char* name() const override { return "nav"; }
+  void run(const core::RunContext& ctx) override;
+
+  const nav::OrbitEkf<float>& filter() const { return ekf_; }
+  const drivers::GpsDriver& gps() const { return gps_; }
+  const NavStats& stats() const { return stats_; }
+
+ private:
+  void on_fix(const drivers::GpsFix& fix) override;
+  void on_reply(uint8_t, bool) override {}
+  void report(uint64_t now_us);
+
+  const app::ModeControl& modes_;
+  app::Console& console_;
+  const char* node_;
+  uint32_t report_period_s_;
+  drivers::GpsDriver gps_;
+  nav::OrbitEkf<float> ekf_;
+  nav::ForceEnv env_{};
+  double env_time_s_ = -1e9;  // GPS seconds of env_
+  bool binary_requested_ = false;
+  bool gps_was_on_ = false;
+  uint64_t mode_seen_us_ = ~uint64_t{0};
+  uint64_t next_report_us_ = 0;
+  NavStats stats_;
+};
+
+}  // namespace swarmsat::tasks
