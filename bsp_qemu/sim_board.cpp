@@ -19,10 +19,11 @@ SimBoard::SimBoard(hal::wire::Link& link, const hal::wire::HelloAck& ack)
       uhf_{uhf_spi_, uhf_reset_, uhf_dio0_},
       log_spi_(link, hal::wire::board::kLogFlashSpiBus, hal::wire::board::kLogFlashCs),
       gps_enable_(link, hal::wire::board::kGpsEnablePin, 0),
+      gps_uart_(link, hal::wire::board::kGpsUart, 9600, hal::wire::board::kEventGpsRx),
       board_{clock_,    power_, console_,  nvm_, kBootRecordBase,
              watchdog_, reset_, battery_, kBatteryDividerMilli, &uhf_,
              &nvm_,     hal::wire::board::kNvmCommandStoreBase, &solar_,
-             app::kPyCubedSolarMaPerPinVMilli, &dosimeter_, &log_spi_, &gps_enable_},
+             app::kPyCubedSolarMaPerPinVMilli, &dosimeter_, &log_spi_, &gps_enable_, &gps_uart_},
       config_{},
       parsed_(app::parse_config(ack.config, config_, name_, sizeof(name_))) {}
 

@@ -53,6 +53,7 @@ class SimBoard {
   app::UhfRadioPins uhf_;
   hal::wire::WireSpiDevice log_spi_;
   hal::wire::WireGpioPin gps_enable_;
+  hal::wire::WireUart gps_uart_;  // the GPS receiver (the host board's twin)
   app::Board board_;
   char name_[32] = {};  // AppConfig::name points here
   app::AppConfig config_;
