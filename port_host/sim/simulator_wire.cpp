@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cerrno>
 #include <sstream>
+#include <stdexcept>
 
 #include "hal/wire/board_map.hpp"
 #include "hal/wire/protocol.hpp"
@@ -452,7 +453,11 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
   } else if (word == "SHUTDOWN") {
     n.sum.clean_shutdown = fields(line)["clean"] == "1";
   } else if (word == "NAV") {
-    nav_report(n, fields(line));
+    try {
+      nav_report(n, fields(line));
+    } catch (const std::exception&) {
+      log(n, "nav", "unreadable NAV line");  // a node's malformed line is its problem, not the run's
+    }
   }
 }
 
