@@ -160,6 +160,9 @@ std::string record_csv_header(uint8_t type) {
     case RecordType::dosimeter:
       return "seq,t_ms,channel,flags,raw_mv,dose_ugy,sensor_temp_cc,rate_ugy_per_h";
     case RecordType::event: return "seq,t_ms,code,severity,source,arg0,arg1,text";
+    case RecordType::nav_state:
+      return "seq,t_ms,gps_ms,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,drag_b,srp_c,var_x,var_y,var_z,var_vx,var_vy,var_vz,"
+             "var_b,var_c,fixes,rejected";
     default: return "seq,t_ms,type,length,payload_hex";
   }
 }
@@ -192,6 +195,17 @@ std::string record_csv_row(const Bytes& record, bool* typed) {
       if (!decode_event(p, h.length, e)) break;
       o << e.code << ',' << unsigned(e.severity) << ',' << unsigned(e.source) << ',' << e.arg0 << ',' << e.arg1
         << ',' << csv_text(e.text, e.text_len);
+      return o.str();
+    }
+    case RecordType::nav_state: {
+      NavStateRecord n;
+      if (!decode_nav_state(p, h.length, n)) break;
+      o << n.gps_ms;
+      for (int32_t c : n.pos_cm) o << ',' << c / 100.0;
+      for (int32_t c : n.vel_mm_s) o << ',' << c / 1000.0;
+      o << ',' << n.drag_b << ',' << n.srp_c;
+      for (float v : n.variance) o << ',' << v;
+      o << ',' << n.fixes << ',' << n.rejected;
       return o.str();
     }
     default: return opaque_row(h, p);  // the opaque types' table has these columns

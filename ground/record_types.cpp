@@ -16,6 +16,7 @@ std::string record_type_name(uint8_t type) {
     case RecordType::dosimeter: return "dosimeter";
     case RecordType::power_sample: return "power_sample";
     case RecordType::event: return "event";
+    case RecordType::nav_state: return "nav_state";
   }
   return "type" + std::to_string(type);
 }

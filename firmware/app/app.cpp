@@ -49,7 +49,10 @@ App::App(const Board& board, const AppConfig& cfg)
       downlink_->set_uplink_sink(&*commands_);
     }
   }
-  if (board_.gps_uart) nav_.emplace(*board_.gps_uart, *this, console_, cfg_.name);
+  if (board_.gps_uart) {
+    nav_.emplace(*board_.gps_uart, *this, console_, cfg_.name);
+    if (log_) nav_->set_sink(&*log_);
+  }
   core::Task* const tasks[kTaskCount] = {&health_,   &mode_task_, &heartbeat_, beacon_ ? &*beacon_ : nullptr,
                                          &power_, dosimeter_ ? &*dosimeter_ : nullptr,
                                          log_task_ ? &*log_task_ : nullptr, downlink_ ? &*downlink_ : nullptr,

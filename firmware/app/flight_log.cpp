@@ -24,6 +24,12 @@ Status FlightLog::start(hal::ResetCause cause) {
   return m;
 }
 
+void FlightLog::on_nav_state(const flight_log::NavStateRecord& r, uint64_t now_us) {
+  uint8_t p[flight_log::kNavStateSize];
+  flight_log::encode_nav_state(r, p);
+  append(flight_log::RecordType::nav_state, now_us, p, sizeof(p));
+}
+
 void FlightLog::append(flight_log::RecordType type, uint64_t now_us, const uint8_t* payload, size_t len) {
   if (!ready_) return;
   const Result<uint32_t> r = store_.append(type, now_us / 1000, payload, len);

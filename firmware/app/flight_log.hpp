@@ -10,6 +10,7 @@
 #include "firmware/drivers/spi_nor/spi_nor.hpp"
 #include "firmware/log/log_store.hpp"
 #include "firmware/tasks/dosimeter_task.hpp"
+#include "firmware/tasks/nav_sink.hpp"
 #include "hal/reset_info.hpp"
 #include "hal/spi.hpp"
 
@@ -20,7 +21,7 @@ struct FlightLogCounters {
   uint32_t failures = 0;  // appends that did not commit (the store counts why)
 };
 
-class FlightLog final : public tasks::DosimeterSink {
+class FlightLog final : public tasks::DosimeterSink, public tasks::NavSink {
  public:
   explicit FlightLog(hal::SpiDevice& flash) : nor_(flash), store_(nor_) {}
 
@@ -32,6 +33,7 @@ class FlightLog final : public tasks::DosimeterSink {
   bool ready() const { return ready_; }
 
   void on_dosimeter_reading(const tasks::DosimeterReading& r) override;
+  void on_nav_state(const flight_log::NavStateRecord& r, uint64_t now_us) override;
   void log_power(uint64_t now_us, const Telemetry& tlm, Mode mode, bool charging);
   void log_event(uint64_t now_us, uint16_t code, uint32_t arg0, uint32_t arg1, const char* text);
 

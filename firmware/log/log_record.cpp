@@ -1,5 +1,7 @@
 #include "firmware/log/log_record.hpp"
 
+#include <bit>
+
 #include "firmware/core/crc.hpp"
 #include "firmware/core/endian.hpp"
 
@@ -134,6 +136,44 @@ bool decode_dosimeter_sample(const uint8_t* in, size_t len, DosimeterSample& d) 
   d.dose_ugy = load_le32(in + 4);
   d.sensor_temp_cc = static_cast<int16_t>(load_le16(in + 8));
   d.rate_ugy_per_h = load_le16(in + 10);
+  return true;
+}
+
+namespace {
+void store_le64(uint8_t* p, uint64_t v) {
+  store_le32(p, static_cast<uint32_t>(v));
+  store_le32(p + 4, static_cast<uint32_t>(v >> 32));
+}
+uint64_t load_le64(const uint8_t* p) { return load_le32(p) | (uint64_t{load_le32(p + 4)} << 32); }
+void store_f32(uint8_t* p, float f) { store_le32(p, std::bit_cast<uint32_t>(f)); }
+float load_f32(const uint8_t* p) { return std::bit_cast<float>(load_le32(p)); }
+}  // namespace
+
+void encode_nav_state(const NavStateRecord& n, uint8_t out[kNavStateSize]) {
+  store_le64(out, n.gps_ms);
+  for (int i = 0; i < 3; ++i) {
+    store_le32(out + 8 + 4 * i, static_cast<uint32_t>(n.pos_cm[i]));
+    store_le32(out + 20 + 4 * i, static_cast<uint32_t>(n.vel_mm_s[i]));
+  }
+  store_f32(out + 32, n.drag_b);
+  store_f32(out + 36, n.srp_c);
+  for (int i = 0; i < 8; ++i) store_f32(out + 40 + 4 * i, n.variance[i]);
+  store_le16(out + 72, n.fixes);
+  store_le16(out + 74, n.rejected);
+}
+
+bool decode_nav_state(const uint8_t* in, size_t len, NavStateRecord& n) {
+  if (in == nullptr || len < kNavStateSize) return false;
+  n.gps_ms = load_le64(in);
+  for (int i = 0; i < 3; ++i) {
+    n.pos_cm[i] = static_cast<int32_t>(load_le32(in + 8 + 4 * i));
+    n.vel_mm_s[i] = static_cast<int32_t>(load_le32(in + 20 + 4 * i));
+  }
+  n.drag_b = load_f32(in + 32);
+  n.srp_c = load_f32(in + 36);
+  for (int i = 0; i < 8; ++i) n.variance[i] = load_f32(in + 40 + 4 * i);
+  n.fixes = load_le16(in + 72);
+  n.rejected = load_le16(in + 74);
   return true;
 }
 

@@ -21,6 +21,7 @@ enum class RecordType : uint8_t {
   dosimeter = 4,        // DosimeterSample
   power_sample = 5,     // PowerSample
   event = 6,            // EventRecord
+  nav_state = 7,        // NavStateRecord: the orbit EKF's estimate
 };
 inline constexpr uint8_t kRecordTag = 0xA0;
 inline constexpr uint8_t kMaxRecordType = 15;
@@ -127,5 +128,22 @@ size_t encode_event(const EventRecord& e, uint8_t* out, size_t cap);
 // False for a short payload, an unknown severity or text longer than
 // kMaxEventText.
 bool decode_event(const uint8_t* in, size_t len, EventRecord& e);
+
+// nav_state: the on-board orbit estimate (firmware/tasks/nav_task) at its
+// own GPS time, ECEF, with the filter's covariance diagonal (76 bytes;
+// floats are IEEE 754 binary32, little-endian like the rest).
+struct NavStateRecord {
+  uint64_t gps_ms = 0;      // ms since the GPS epoch (1980-01-06)
+  int32_t pos_cm[3] = {};   // ECEF position, cm
+  int32_t vel_mm_s[3] = {}; // ECEF velocity, mm/s
+  float drag_b = 0;         // B = c_D A / m, m^2/kg
+  float srp_c = 0;          // C_srp, m/s^2
+  float variance[8] = {};   // x y z (inertial, m^2), vx vy vz ((m/s)^2), B, C_srp
+  uint16_t fixes = 0;       // fixes used since the last record (saturating)
+  uint16_t rejected = 0;    // scalar measurements gated out since the last record
+};
+inline constexpr size_t kNavStateSize = 76;
+void encode_nav_state(const NavStateRecord& n, uint8_t out[kNavStateSize]);
+bool decode_nav_state(const uint8_t* in, size_t len, NavStateRecord& n);
 
 }  // namespace swarmsat::flight_log

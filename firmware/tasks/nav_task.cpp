@@ -64,6 +64,23 @@ void NavTask::report(uint64_t now_us) {
   w.kv("fixes", stats_.fixes_used).kv("rejected", ekf_.stats().rejected).kv("t_ms", now_us / 1000);
   console_.line(w);
   ++stats_.reports;
+  if (sink_ == nullptr) return;
+  flight_log::NavStateRecord rec;
+  rec.gps_ms = static_cast<uint64_t>(t * 1000.0);
+  const nav::Vec3 rv[2] = {re * 100.0, ve * 1000.0};
+  for (int i = 0; i < 3; ++i) {
+    rec.pos_cm[i] = static_cast<int32_t>(rv[0][i]);
+    rec.vel_mm_s[i] = static_cast<int32_t>(rv[1][i]);
+  }
+  rec.drag_b = static_cast<float>(ekf_.params().drag_b);
+  rec.srp_c = static_cast<float>(ekf_.params().srp_c);
+  for (int i = 0; i < 8; ++i) rec.variance[i] = ekf_.covariance(i, i);
+  auto sat16 = [](uint32_t v) { return static_cast<uint16_t>(v > 0xFFFF ? 0xFFFF : v); };
+  rec.fixes = sat16(stats_.fixes_used - fixes_at_report_);
+  rec.rejected = sat16(ekf_.stats().rejected - rejected_at_report_);
+  fixes_at_report_ = stats_.fixes_used;
+  rejected_at_report_ = ekf_.stats().rejected;
+  sink_->on_nav_state(rec, now_us);
 }
 
 void NavTask::run(const core::RunContext& ctx) {

@@ -7,7 +7,8 @@
 // initialises it, the next ones propagate it to the fix's time and update
 // it. Every `report_period_s` it prints the estimate on the console
 // ("NAV ..."), in ECEF at the estimate's GPS time, which the simulator
-// compares with its truth. Never blocks: the configuration command's ACK is
+// compares with its truth, and hands it to its sink (the flight log's
+// nav_state record, with the covariance diagonal). Never blocks: the configuration command's ACK is
 // awaited across runs (the driver's bounded deadline).
 #pragma once
 #include <cstdint>
@@ -17,6 +18,7 @@
 #include "firmware/core/scheduler.hpp"
 #include "firmware/drivers/gps/gps_driver.hpp"
 #include "firmware/nav/orbit_ekf.hpp"
+#include "firmware/tasks/nav_sink.hpp"
 #include "hal/uart.hpp"
 
 namespace swarmsat::tasks {
@@ -42,6 +44,7 @@ class NavTask final : public core::Task, private drivers::GpsListener {
   const nav::OrbitEkf<float>& filter() const { return ekf_; }
   const drivers::GpsDriver& gps() const { return gps_; }
   const NavStats& stats() const { return stats_; }
+  void set_sink(NavSink* sink) { sink_ = sink; }
 
  private:
   void on_fix(const drivers::GpsFix& fix) override;
@@ -61,6 +64,9 @@ class NavTask final : public core::Task, private drivers::GpsListener {
   uint64_t mode_seen_us_ = ~uint64_t{0};
   uint64_t next_report_us_ = 0;
   NavStats stats_;
+  NavSink* sink_ = nullptr;
+  uint32_t fixes_at_report_ = 0;
+  uint32_t rejected_at_report_ = 0;
 };
 
 }  // namespace swarmsat::tasks

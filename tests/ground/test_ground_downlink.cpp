@@ -336,14 +336,14 @@ TEST(GroundDownlinkArchive, CsvsOnePerTypeDecodedSortedAndQuoted) {
 // ------------------------------------------------------------------ record types
 
 TEST(GroundDownlinkRecordTypes, NamesBothWaysListsNumbersAndErrors) {
-  const std::vector<std::string> names = {"gps_fix",   "ranging",      "crosslink_stats",
-                                          "dosimeter", "power_sample", "event"};
-  for (uint8_t t = 1; t <= 6; ++t) {
+  const std::vector<std::string> names = {"gps_fix",      "ranging", "crosslink_stats", "dosimeter",
+                                          "power_sample", "event",   "nav_state"};
+  for (uint8_t t = 1; t <= 7; ++t) {
     EXPECT_EQ(record_type_name(t), names[t - 1]);
     EXPECT_EQ(parse_record_types(names[t - 1]), fl::type_bit(t)) << names[t - 1];
     EXPECT_EQ(parse_record_types(std::to_string(t)), fl::type_bit(t));
   }
-  for (uint8_t t = 7; t <= 15; ++t) {
+  for (uint8_t t = 8; t <= 15; ++t) {
     EXPECT_EQ(record_type_name(t), "type" + std::to_string(t));
     EXPECT_EQ(parse_record_types(record_type_name(t)), fl::type_bit(t));
     EXPECT_EQ(parse_record_types(std::to_string(t)), fl::type_bit(t));

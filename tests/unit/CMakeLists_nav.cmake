@@ -6,3 +6,5 @@ swarmsat_unit_test(test_orbit_ekf LIBS swarmsat_firmware)
 swarmsat_unit_test(test_gps_model LIBS swarmsat_sim)
 # The orbit EKF against the simulator's high-fidelity truth (issue 6 acceptance).
 swarmsat_unit_test(test_nav_truth LIBS swarmsat_firmware swarmsat_sim)
+# The nav task with the GPS model's byte stream (issue 6 item 5).
+swarmsat_unit_test(test_nav_task LIBS swarmsat_firmware swarmsat_sim)

@@ -147,6 +147,47 @@ TEST(LogRecordGolden, DosimeterBothWays) {
   EXPECT_EQ(d.rate_ugy_per_h, 12);
 }
 
+// nav_state (docs/formats/log-records.md), derived apart with Python's struct and zlib.crc32.
+constexpr const char* kNavStateRecord =
+    "a7 4c 2a 00 00 00 80 ee 36 00 00 00 ad 31 fb f6 10 b3 95 3d 59 01 00 00 87 70 a9 0c 70 c3 38 d9 "
+    "69 74 5f 05 79 29 ed ff ce ca 23 00 f9 ff 6a 00 cd cc 4c 3c 21 96 8b 33 00 00 80 40 00 00 a0 40 "
+    "00 00 c8 40 0a d7 23 3c 0a d7 a3 3c 8f c2 f5 3c bd 37 86 35 95 95 e6 24 3c 00 01 00";
+
+TEST(LogRecordGolden, NavStateBothWays) {
+  fl::NavStateRecord n;
+  n.gps_ms = 1482796938000ull;
+  n.pos_cm[0] = 212430983;
+  n.pos_cm[1] = -650591376;
+  n.pos_cm[2] = 90141801;
+  n.vel_mm_s[0] = -1234567;
+  n.vel_mm_s[1] = 2345678;
+  n.vel_mm_s[2] = 7012345;
+  n.drag_b = 0.0125f;
+  n.srp_c = 6.5e-8f;
+  const float var[8] = {4.0f, 5.0f, 6.25f, 0.01f, 0.02f, 0.03f, 1e-6f, 1e-16f};
+  for (int i = 0; i < 8; ++i) n.variance[i] = var[i];
+  n.fixes = 60;
+  n.rejected = 1;
+  uint8_t payload[fl::kNavStateSize];
+  fl::encode_nav_state(n, payload);
+  const Bytes rec = encode(static_cast<uint8_t>(fl::RecordType::nav_state), 42, 3600000, Bytes(payload, payload + sizeof payload));
+  EXPECT_EQ(rec, unhex(kNavStateRecord));
+  const Bytes golden = unhex(kNavStateRecord);
+  fl::RecordHeader h;
+  const uint8_t* p = nullptr;
+  ASSERT_TRUE(fl::decode_record(golden.data(), golden.size(), h, &p));
+  fl::NavStateRecord d;
+  ASSERT_TRUE(fl::decode_nav_state(p, h.length, d));
+  EXPECT_EQ(d.gps_ms, n.gps_ms);
+  EXPECT_EQ(d.pos_cm[1], -650591376);
+  EXPECT_EQ(d.vel_mm_s[2], 7012345);
+  EXPECT_EQ(d.drag_b, 0.0125f);
+  EXPECT_EQ(d.variance[7], 1e-16f);
+  EXPECT_EQ(d.fixes, 60);
+  EXPECT_EQ(d.rejected, 1);
+  EXPECT_FALSE(fl::decode_nav_state(p, fl::kNavStateSize - 1, d));
+}
+
 TEST(LogRecordGolden, EmptyOpaqueRecordAtTheLimitsOfSeqAndTime) {
   const Bytes rec = encode(static_cast<uint8_t>(fl::RecordType::gps_fix), 0xFFFFFFFFu, fl::kMaxTimestampMs, {});
   EXPECT_EQ(rec, unhex(kEmptyGpsRecord));

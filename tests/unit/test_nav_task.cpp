@@ -1,0 +1,137 @@
+// The nav task (firmware/tasks/nav_task): the receiver asked for binary
+// output, 0xA8 fixes from a UART into the orbit EKF, NAV lines and
+// nav_state records with the estimate in ECEF at its GPS time. The fixes
+// come from the simulator's S1216 model (port_host/sim/devices) on a
+// circular orbit; the task is run by hand, once a second, as the scheduler
+// would.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "firmware/app/console.hpp"
+#include "firmware/app/mode_control.hpp"
+#include "firmware/log/log_record.hpp"
+#include "firmware/nav/constants.hpp"
+#include "firmware/nav/force_model.hpp"
+#include "firmware/nav/solar_system.hpp"
+#include "firmware/nav/time_frames.hpp"
+#include "firmware/tasks/nav_task.hpp"
+#include "port_host/sim/devices/gps_receiver_model.hpp"
+#include "support/fake_hal.hpp"
+
+namespace {
+
+using swarmsat::Status;
+using swarmsat::app::Mode;
+using swarmsat::app::ModeReason;
+namespace sim = swarmsat::sim;
+namespace orbit = swarmsat::sim::orbit;
+
+class Modes final : public swarmsat::app::ModeControl {
+ public:
+  Mode mode() const override { return m; }
+  ModeReason mode_reason() const override { return ModeReason::boot; }
+  uint64_t mode_entered_us() const override { return entered; }
+  Status request_mode(Mode to, ModeReason) override {
+    m = to;
+    return Status::ok;
+  }
+  Mode m = Mode::nominal;
+  uint64_t entered = 0;
+};
+
+struct Sink final : swarmsat::tasks::NavSink {
+  void on_nav_state(const swarmsat::flight_log::NavStateRecord& r, uint64_t) override { records.push_back(r); }
+  std::vector<swarmsat::flight_log::NavStateRecord> records;
+};
+
+constexpr double kJd0 = 2461406.5;
+constexpr double kA = 6378137.0 + 525e3;
+
+// The filter's own force model (RK4 at 1 s, double) from a 525 km,
+// 97.5 deg orbit, in ECEF by the firmware's frames, at whole seconds.
+struct Truth {
+  std::vector<swarmsat::nav::Vec3> r, v;  // inertial, at t = 0, 1, 2, ... s
+  Truth() {
+    using namespace swarmsat::nav;
+    const double vc = std::sqrt(kMuEarth / kA), inc = 97.5 * kPi / 180;
+    Vec3 rr{kA, 0, 0}, vv{0, vc * std::cos(inc), vc * std::sin(inc)};
+    const ForceEnv env{sun_position(kJd0), moon_position(kJd0)};
+    const ForceParams p{0.015, 6.5e-8};
+    auto acc = [&](const Vec3& a, const Vec3& b) { return acceleration(a, b, p, env).total; };
+    for (int s = 0; s <= 700; ++s) {
+      r.push_back(rr);
+      v.push_back(vv);
+      const Vec3 k1r = vv, k1v = acc(rr, vv);
+      const Vec3 k2r = vv + k1v * 0.5, k2v = acc(rr + k1r * 0.5, vv + k1v * 0.5);
+      const Vec3 k3r = vv + k2v * 0.5, k3v = acc(rr + k2r * 0.5, vv + k2v * 0.5);
+      const Vec3 k4r = vv + k3v, k4v = acc(rr + k3r, vv + k3v);
+      rr += (k1r + k2r * 2.0 + k3r * 2.0 + k4r) * (1.0 / 6);
+      vv += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (1.0 / 6);
+    }
+  }
+  sim::GpsTruth at(uint64_t t_us) const {
+    const size_t i = static_cast<size_t>(t_us / 1000000);
+    const double jd = kJd0 + static_cast<double>(i) / 86400.0;
+    swarmsat::nav::Vec3 re, ve;
+    swarmsat::nav::eci_to_ecef(swarmsat::nav::gmst_rad(jd), r[i], v[i], re, ve);
+    return {{re.x, re.y, re.z}, {ve.x, ve.y, ve.z}, jd};
+  }
+};
+
+TEST(NavTask, ConfiguresBinaryFeedsTheFilterAndLogsItsEstimate) {
+  swarmsat::test::FakeUart gps_uart, console_uart;
+  swarmsat::app::Console console(console_uart);
+  Modes modes;
+  Sink sink;
+  swarmsat::tasks::NavTask nav(gps_uart, modes, console, "sat", 60);
+  nav.set_sink(&sink);
+  sim::GpsReceiverConfig cfg;
+  cfg.ttff_s = 5;
+  const Truth truth;
+  sim::GpsReceiverModel rx(cfg, [&](uint64_t t) { return truth.at(t); }, [&](uint64_t, const std::vector<uint8_t>& b) {
+    gps_uart.rx.append(reinterpret_cast<const char*>(b.data()), b.size());
+  });
+  rx.set_power(0, true);
+  size_t written = 0;
+  for (uint64_t s = 1; s <= 600; ++s) {
+    const uint64_t t = s * 1000000;
+    rx.advance_to(t);
+    nav.run({t, swarmsat::core::Wake::periodic, 0});
+    // What the task wrote to the receiver reaches it.
+    if (gps_uart.text.size() > written) {
+      rx.receive(t, reinterpret_cast<const uint8_t*>(gps_uart.text.data()) + written, gps_uart.text.size() - written);
+      written = gps_uart.text.size();
+    }
+  }
+  EXPECT_TRUE(rx.binary_output());  // the 0x09 command was sent and taken
+  EXPECT_GE(nav.stats().config_attempts, 1u);
+  EXPECT_GT(nav.stats().fixes_used, 580u);
+  ASSERT_GE(sink.records.size(), 9u);
+  // The last record against the truth at its GPS time.
+  const auto& last = sink.records.back();
+  const double gps_s = last.gps_ms / 1000.0;
+  const double t_s = ((gps_s - 18.0) / 86400.0 + 2444244.5 - kJd0) * 86400.0;
+  const sim::GpsTruth tr = truth.at(static_cast<uint64_t>(t_s * 1e6 + 0.5));
+  const double dx = last.pos_cm[0] / 100.0 - tr.r_ecef.x, dy = last.pos_cm[1] / 100.0 - tr.r_ecef.y,
+               dz = last.pos_cm[2] / 100.0 - tr.r_ecef.z;
+  EXPECT_LT(std::sqrt(dx * dx + dy * dy + dz * dz), 8.0);  // 10 m fixes, filtered
+  EXPECT_GT(last.variance[0], 0.0f);
+  EXPECT_NEAR(last.fixes, 60, 1);
+  bool nav_line = false;
+  for (const std::string& l : console_uart.lines()) nav_line |= l.rfind("NAV node=sat gps_ms=", 0) == 0;
+  EXPECT_TRUE(nav_line);
+  // Out of a GPS mode the task does nothing; back in it asks for binary again.
+  modes.m = Mode::low_power;
+  modes.entered = 601000000;
+  nav.run({601000000, swarmsat::core::Wake::periodic, 0});
+  modes.m = Mode::nominal;
+  modes.entered = 700000000;
+  const uint32_t attempts = nav.stats().config_attempts;
+  nav.run({700000000, swarmsat::core::Wake::periodic, 0});
+  EXPECT_EQ(nav.stats().config_attempts, attempts + 1);
+}
+
+}  // namespace
