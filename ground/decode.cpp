@@ -36,6 +36,7 @@ const char* kind_name(SummaryKind k) {
     case SummaryKind::gps: return "gps";
     case SummaryKind::health: return "health";
     case SummaryKind::commands: return "commands";
+    case SummaryKind::nav: return "nav";
     case SummaryKind::raw: return "raw";
   }
   return "raw";
@@ -170,6 +171,7 @@ Json decode_beacon_json(const uint8_t* p, size_t len) {
           case SummaryKind::gps: summary_fields(j, kGpsFields, b.summary.gps); break;
           case SummaryKind::health: summary_fields(j, kHealthFields, b.summary.health); break;
           case SummaryKind::commands: summary_fields(j, kCommandFields, b.summary.commands); break;
+          case SummaryKind::nav: summary_fields(j, kNavFields, b.summary.nav); break;
           case SummaryKind::raw: break;
         }
         j["summary_raw"] = to_hex(b.summary.raw, kBeaconSummarySize);

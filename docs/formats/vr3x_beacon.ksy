@@ -116,6 +116,7 @@ seq:
         0xa8: gps_summary
         0x48: health_summary
         0x43: commands_summary
+        0x4e: nav_summary
   - id: last_gs_rssi_dbm
     type: u1
     doc: raw; raw - 137 dBm (last_gs_rssi_dbm_value)
@@ -224,6 +225,21 @@ types:
       - id: reset_cause
         type: u1
       - id: mode
+        type: u1
+  nav_summary:
+    doc: selector 0x4E ('N'), ours; the on-board orbit filter
+    seq:
+      - id: status
+        type: u1
+      - id: fixes
+        type: u2
+      - id: pos_sigma_dm
+        type: u2
+      - id: vel_sigma_mm_s
+        type: u2
+      - id: age_s
+        type: u1
+      - id: rejected
         type: u1
   commands_summary:
     doc: selector 0x43 ('C'), ours; counts since boot by rejection reason

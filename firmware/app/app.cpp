@@ -52,6 +52,7 @@ App::App(const Board& board, const AppConfig& cfg)
   if (board_.gps_uart) {
     nav_.emplace(*board_.gps_uart, *this, console_, cfg_.name);
     if (log_) nav_->set_sink(&*log_);
+    if (beacon_) beacon_->set_nav(&*nav_);
   }
   core::Task* const tasks[kTaskCount] = {&health_,   &mode_task_, &heartbeat_, beacon_ ? &*beacon_ : nullptr,
                                          &power_, dosimeter_ ? &*dosimeter_ : nullptr,

@@ -97,6 +97,7 @@ void encode_summary(const Summary& sm, uint8_t* base) {
     case SummaryKind::gps: encode_fields(kGpsFields, sm.gps, base); break;
     case SummaryKind::health: encode_fields(kHealthFields, sm.health, base); break;
     case SummaryKind::commands: encode_fields(kCommandFields, sm.commands, base); break;
+    case SummaryKind::nav: encode_fields(kNavFields, sm.nav, base); break;
     case SummaryKind::raw:
       for (size_t i = 0; i < kBeaconSummarySize; ++i) base[i] = sm.raw[i];
       break;
@@ -113,6 +114,7 @@ void decode_summary(const uint8_t* base, Summary& sm) {
     case SummaryKind::gps: decode_fields(kGpsFields, base, sm.gps); break;
     case SummaryKind::health: decode_fields(kHealthFields, base, sm.health); break;
     case SummaryKind::commands: decode_fields(kCommandFields, base, sm.commands); break;
+    case SummaryKind::nav: decode_fields(kNavFields, base, sm.nav); break;
     case SummaryKind::raw: break;
   }
 }
@@ -166,6 +168,14 @@ Summary Summary::of(const CommandSummary& c) {
   s.kind = SummaryKind::commands;
   s.selector = kSelectorCommands;
   s.commands = c;
+  return s;
+}
+
+Summary Summary::of(const NavSummary& n) {
+  Summary s;
+  s.kind = SummaryKind::nav;
+  s.selector = kSelectorNav;
+  s.nav = n;
   return s;
 }
 

@@ -34,6 +34,7 @@ inline constexpr uint8_t kSelectorGps = 0xA8;
 // Ours (selectors the flown layout leaves free), alternating beacon by beacon.
 inline constexpr uint8_t kSelectorHealth = 0x48;    // 'H'
 inline constexpr uint8_t kSelectorCommands = 0x43;  // 'C'
+inline constexpr uint8_t kSelectorNav = 0x4E;       // 'N'
 
 // Packet byte 20, bits 7..5. Values 4, 5 and 7 are not named by the flown
 // layout; they decode to the numeric value and re-encode unchanged.
@@ -87,7 +88,17 @@ struct CommandSummary {  // selector 0x43 'C'
   uint32_t accepted = 0;
 };
 
-enum class SummaryKind : uint8_t { radiation, range, crosslink, gps, raw, health, commands };
+// Ours: the on-board orbit filter (firmware/tasks/nav_task, issue 6).
+struct NavSummary {  // selector 0x4E 'N'
+  uint32_t status = 0;        // u8: 0 no estimate, 1 converging, 2 tracking, 3 coasting
+  uint32_t fixes = 0;         // u16, saturates: fixes used since boot
+  uint32_t pos_sigma_dm = 0;  // u16, saturates: sqrt of the position variances' sum, 0.1 m
+  uint32_t vel_sigma_mm_s = 0;  // u16, saturates: likewise for the velocity, mm/s
+  uint32_t age_s = 0;         // u8, saturates: since the last fix used
+  uint32_t rejected = 0;      // u8, saturates: measurements gated out since boot
+};
+
+enum class SummaryKind : uint8_t { radiation, range, crosslink, gps, raw, health, commands, nav };
 
 // Which summary a selector announces; raw for selectors we do not know.
 constexpr SummaryKind summary_kind_for(uint8_t selector) {
@@ -98,6 +109,7 @@ constexpr SummaryKind summary_kind_for(uint8_t selector) {
   if (selector == kSelectorGps) return SummaryKind::gps;
   if (selector == kSelectorHealth) return SummaryKind::health;
   if (selector == kSelectorCommands) return SummaryKind::commands;
+  if (selector == kSelectorNav) return SummaryKind::nav;
   return SummaryKind::raw;
 }
 
@@ -114,6 +126,7 @@ struct Summary {
   GpsSummary gps{};
   HealthSummary health{};
   CommandSummary commands{};
+  NavSummary nav{};
   uint8_t raw[kBeaconSummarySize] = {};
 
   // The other satellite of a range or crosslink summary, else 0.
@@ -128,6 +141,7 @@ struct Summary {
   static Summary of(const GpsSummary& g);
   static Summary of(const HealthSummary& h);
   static Summary of(const CommandSummary& c);
+  static Summary of(const NavSummary& n);
   static Summary unknown(uint8_t selector, const uint8_t bytes[kBeaconSummarySize]);
 };
 
@@ -357,6 +371,14 @@ inline constexpr FieldSpec<CommandSummary> kCommandFields[] = {
     schema::bytes("commands.out_of_bounds", 6, 1, &CommandSummary::out_of_bounds),
     schema::bytes("commands.storage_error", 7, 1, &CommandSummary::storage_error),
     schema::bytes("commands.accepted", 8, 1, &CommandSummary::accepted),
+};
+inline constexpr FieldSpec<NavSummary> kNavFields[] = {
+    schema::bytes("nav.status", 0, 1, &NavSummary::status),
+    schema::bytes("nav.fixes", 1, 2, &NavSummary::fixes),
+    schema::bytes("nav.pos_sigma_dm", 3, 2, &NavSummary::pos_sigma_dm),
+    schema::bytes("nav.vel_sigma_mm_s", 5, 2, &NavSummary::vel_sigma_mm_s),
+    schema::bytes("nav.age_s", 7, 1, &NavSummary::age_s),
+    schema::bytes("nav.rejected", 8, 1, &NavSummary::rejected),
 };
 
 // ---------------------------------------------------------------------------

@@ -54,11 +54,20 @@ comms::Beacon BeaconTask::build(uint64_t now_us) const {
   b.state_errors = auth_ ? auth_->rejections().total : 0;
   // Dosimeter readings that failed (the flown "radiation" task nibble).
   b.err_radiation = dosimeter_ ? dosimeter_->stats().failed_readings : 0;
-  // Rotating summaries of ours: 'H', 'C' (and 'R' once the dosimeter has a
-  // reading) by packet id.
+  // Rotating summaries of ours by packet id over those available: 'H', 'C',
+  // 'R' (once the dosimeter has a reading), 'N' (once the orbit filter has
+  // an estimate).
   const bool radiation = dosimeter_ && dosimeter_->has_valid_reading();
-  const uint32_t slot = packet_id_ % (radiation ? 3 : 2);
-  if (slot == 0) {
+  comms::NavSummary nav;
+  const bool navigating = nav_ != nullptr && nav_->nav_summary(now_us, nav);
+  char order[4] = {'H', 'C', 0, 0};
+  uint32_t n = 2;
+  if (radiation) order[n++] = 'R';
+  if (navigating) order[n++] = 'N';
+  const char slot = order[packet_id_ % n];
+  if (slot == 'N') {
+    b.summary = comms::Summary::of(nav);
+  } else if (slot == 'H') {
     comms::HealthSummary h;
     h.overruns = tlm_.total_overruns;
     h.cpu_permille = tlm_.cpu_permille;
@@ -66,7 +75,7 @@ comms::Beacon BeaconTask::build(uint64_t now_us) const {
     h.reset_cause = tlm_.reset_cause;
     h.mode = static_cast<uint8_t>(modes_.mode());
     b.summary = comms::Summary::of(h);
-  } else if (slot == 1) {
+  } else if (slot == 'C') {
     comms::CommandSummary c;
     if (auth_) {
       const comms::RejectionCounters& r = auth_->rejections();

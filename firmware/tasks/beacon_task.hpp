@@ -30,6 +30,16 @@
 
 namespace swarmsat::tasks {
 
+// The orbit filter's status for the 'N' summary (the nav task gives it).
+class NavStatusSource {
+ public:
+  // False while there is no estimate to report.
+  virtual bool nav_summary(uint64_t now_us, comms::NavSummary& out) const = 0;
+
+ protected:
+  ~NavStatusSource() = default;
+};
+
 // Receives what the radio heard in a command window (authentication and
 // dispatch live behind it).
 class UplinkSink {
@@ -78,6 +88,9 @@ class BeaconTask final : public core::Task {
   // 'H', 'C', 'R' by packet id mod 3 while it has a valid reading; 'H' and
   // 'C' alternate otherwise).
   void set_dosimeter(const DosimeterTask* d) { dosimeter_ = d; }
+  // The orbit filter whose status the 'N' summary carries (rotating in once
+  // it has an estimate).
+  void set_nav(const NavStatusSource* n) { nav_ = n; }
   const BeaconStats& stats() const { return stats_; }
   // Not using the radio (no beacon, window or reply in progress): the
   // downlink task may take it.
@@ -105,6 +118,7 @@ class BeaconTask final : public core::Task {
   UplinkSink* sink_ = nullptr;
   const comms::CommandAuthenticator* auth_ = nullptr;
   const DosimeterTask* dosimeter_ = nullptr;
+  const NavStatusSource* nav_ = nullptr;
   core::TaskId id_ = 0;
   State state_ = State::idle;
   bool radio_ready_ = false;

@@ -39,6 +39,7 @@ void NavTask::on_fix(const drivers::GpsFix& fix) {
     ekf_ = nav::OrbitEkf<float>(ekf_.config());
   }
   ++stats_.fixes_used;
+  last_fix_us_ = now_us_;
   if (!ekf_.initialised()) {
     ekf_.initialise(t, ri, vi, true);
     return;
@@ -83,6 +84,20 @@ void NavTask::report(uint64_t now_us) {
   sink_->on_nav_state(rec, now_us);
 }
 
+bool NavTask::nav_summary(uint64_t now_us, comms::NavSummary& out) const {
+  if (!ekf_.initialised()) return false;
+  const double age_s = now_us > last_fix_us_ ? static_cast<double>(now_us - last_fix_us_) / 1e6 : 0.0;
+  out.status = age_s > 10.0 ? 3 : stats_.fixes_used < 300 ? 1 : 2;
+  out.fixes = stats_.fixes_used;
+  const double vp = static_cast<double>(ekf_.covariance(0, 0) + ekf_.covariance(1, 1) + ekf_.covariance(2, 2));
+  const double vv = static_cast<double>(ekf_.covariance(3, 3) + ekf_.covariance(4, 4) + ekf_.covariance(5, 5));
+  out.pos_sigma_dm = static_cast<uint32_t>(std::sqrt(vp > 0 ? vp : 0) * 10.0 + 0.5);
+  out.vel_sigma_mm_s = static_cast<uint32_t>(std::sqrt(vv > 0 ? vv : 0) * 1000.0 + 0.5);
+  out.age_s = static_cast<uint32_t>(age_s);
+  out.rejected = ekf_.stats().rejected;
+  return true;
+}
+
 void NavTask::run(const core::RunContext& ctx) {
   // A mode change may have switched the receiver off and on (the task does
   // not run in the modes without GPS): it forgets its configuration then.
@@ -96,6 +111,7 @@ void NavTask::run(const core::RunContext& ctx) {
     gps_was_on_ = true;
     next_report_us_ = ctx.now_us + uint64_t{report_period_s_} * 1000000;
   }
+  now_us_ = ctx.now_us;
   (void)gps_.poll(ctx.now_us);
   // Binary output once per power-on; again after a NACK or a lost ACK.
   const drivers::GpsCommandState cs = gps_.command_state();

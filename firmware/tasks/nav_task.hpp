@@ -18,6 +18,7 @@
 #include "firmware/core/scheduler.hpp"
 #include "firmware/drivers/gps/gps_driver.hpp"
 #include "firmware/nav/orbit_ekf.hpp"
+#include "firmware/tasks/beacon_task.hpp"
 #include "firmware/tasks/nav_sink.hpp"
 #include "hal/uart.hpp"
 
@@ -32,7 +33,7 @@ struct NavStats {
   uint32_t reports = 0;
 };
 
-class NavTask final : public core::Task, private drivers::GpsListener {
+class NavTask final : public core::Task, public NavStatusSource, private drivers::GpsListener {
  public:
   NavTask(hal::Uart& gps_uart, const app::ModeControl& modes, app::Console& console, const char* node,
           uint32_t report_period_s = 60)
@@ -45,6 +46,8 @@ class NavTask final : public core::Task, private drivers::GpsListener {
   const drivers::GpsDriver& gps() const { return gps_; }
   const NavStats& stats() const { return stats_; }
   void set_sink(NavSink* sink) { sink_ = sink; }
+  // The 'N' beacon summary (docs/formats/beacon.md).
+  bool nav_summary(uint64_t now_us, comms::NavSummary& out) const override;
 
  private:
   void on_fix(const drivers::GpsFix& fix) override;
@@ -66,6 +69,8 @@ class NavTask final : public core::Task, private drivers::GpsListener {
   NavStats stats_;
   NavSink* sink_ = nullptr;
   uint32_t fixes_at_report_ = 0;
+  uint64_t last_fix_us_ = 0;  // spacecraft time of the last fix used
+  uint64_t now_us_ = 0;       // of the current run (fixes arrive inside poll())
   uint32_t rejected_at_report_ = 0;
 };
 

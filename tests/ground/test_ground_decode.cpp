@@ -118,7 +118,7 @@ TEST(GroundDecode, RangeCrosslinkGpsUnknownGoldens) {
   EXPECT_DOUBLE_EQ(g["gps"]["ecef_z_km"].get<double>(), -3199.951171875);
 
   Json u = decode_golden("Unknown");
-  EXPECT_EQ(u["summary_selector"], 0x4E);
+  EXPECT_EQ(u["summary_selector"], 0x5A);
   EXPECT_EQ(u["summary_kind"], "raw");
   EXPECT_EQ(u["summary_raw"], "010203040506070809");
   EXPECT_EQ(u["phase"], 5);

@@ -189,6 +189,7 @@ void expect_summary_type(const Node* types, SummaryKind k) {
     case SummaryKind::commands:
       expect_same(seq("commands_summary"), kCommandFields, "commands");
       break;
+    case SummaryKind::nav: expect_same(seq("nav_summary"), kNavFields, "nav"); break;
     case SummaryKind::raw: break;
   }
 }
@@ -201,6 +202,7 @@ std::string type_for(SummaryKind k) {
     case SummaryKind::gps: return "gps_summary";
     case SummaryKind::health: return "health_summary";
     case SummaryKind::commands: return "commands_summary";
+    case SummaryKind::nav: return "nav_summary";
     case SummaryKind::raw: return "";
   }
   return "";
@@ -229,7 +231,7 @@ TEST(GroundKsy, EverySummaryTypeIsItsTable) {
   const Node* types = root->get("types");
   ASSERT_NE(types, nullptr);
   for (SummaryKind k : {SummaryKind::radiation, SummaryKind::range, SummaryKind::crosslink,
-                        SummaryKind::gps, SummaryKind::health, SummaryKind::commands})
+                        SummaryKind::gps, SummaryKind::health, SummaryKind::commands, SummaryKind::nav})
     expect_summary_type(types, k);
   for (const auto& [name, t] : types->map) {
     int bits = 0;

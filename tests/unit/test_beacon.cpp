@@ -115,6 +115,14 @@ void expect_beacon(const Beacon& a, const Beacon& e, const Tol& t) {
       EXPECT_EQ(s.health.reset_cause, x.health.reset_cause);
       EXPECT_EQ(s.health.mode, x.health.mode);
       break;
+    case SummaryKind::nav:
+      EXPECT_EQ(s.nav.status, x.nav.status);
+      EXPECT_EQ(s.nav.fixes, x.nav.fixes);
+      EXPECT_EQ(s.nav.pos_sigma_dm, x.nav.pos_sigma_dm);
+      EXPECT_EQ(s.nav.vel_sigma_mm_s, x.nav.vel_sigma_mm_s);
+      EXPECT_EQ(s.nav.age_s, x.nav.age_s);
+      EXPECT_EQ(s.nav.rejected, x.nav.rejected);
+      break;
     case SummaryKind::commands:
       EXPECT_EQ(s.commands.malformed, x.commands.malformed);
       EXPECT_EQ(s.commands.wrong_satellite, x.commands.wrong_satellite);
@@ -328,7 +336,7 @@ Beacon gps_expected() {
   return b;
 }
 
-// An unknown selector ('N', 0x4E): the summary stays raw, the rest decodes.
+// An unknown selector ('Z', 0x5A): the summary stays raw, the rest decodes.
 const char* kUnknownHex =
     "ff 3b 00 00"              // sat 0x3B, packet id 0
     "2a 00 00 00 03 e8"        // 4 boot 42; 5..9 time 0x3E8 = 1000 ms
@@ -337,10 +345,10 @@ const char* kUnknownHex =
     "a0"                       // 20 101 00000: phase 5 (unnamed), no flags
     "80 80 80 00"              // 21..23 gyro 0, 0, 0; 24 battery 0 %
     "00 00 00 00 00 00"        // 25..30 file numbers 0
-    "4e"                       // 31 selector 0x4E: not known
+    "5a"                       // 31 selector 0x5A: not known
     "01 02 03 04 05 06 07 08 09"  // 32..40 kept raw
     "80 00 00"                 // 41 RSSI 128 - 137 = -9 dBm
-    "20";                      // 44 XOR
+    "34";                      // 44 XOR
 
 Beacon unknown_expected() {
   Beacon b;
@@ -350,7 +358,7 @@ Beacon unknown_expected() {
   b.flags2_reserved = 7;
   b.phase = static_cast<MissionPhase>(5);
   const uint8_t raw[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
-  b.summary = Summary::unknown(0x4E, raw);
+  b.summary = Summary::unknown(0x5A, raw);
   b.last_gs_rssi_dbm = -9;
   return b;
 }
@@ -403,6 +411,37 @@ const char* kCommandsHex =
     "4d 00 00"                 // 41 RSSI 77 - 137 = -60 dBm
     "52";                      // 44 XOR
 
+// Our navigation summary ('N', 0x4E): tracking, 4321 fixes, 2.5 m and
+// 0.120 m/s sigma, a fix this second, 3 measurements gated out.
+const char* kNavHex =
+    "ff 3a 08 00"              // sat 0x3A, packet id 8
+    "03 00 00 00 ea 60"        // 4 boot 3; 5..9 time 60000 ms
+    "00 00 00 00 00 00 00 00 00"  // 10..18 zero
+    "00"                       // 19
+    "20"                       // 20 phase cruise
+    "80 80 80 32"              // 21..23 gyro 0; 24 battery 50 %
+    "00 00 00 00 00 00"        // 25..30 file numbers 0
+    "4e"                       // 31 selector 'N'
+    "02"                       // 32 status 2: tracking
+    "10 e1"                    // 33..34 fixes 4321
+    "00 19"                    // 35..36 position sigma 25 dm
+    "00 78"                    // 37..38 velocity sigma 120 mm/s
+    "00"                       // 39 age 0 s
+    "03"                       // 40 rejected 3
+    "00 00 00"                 // 41 RSSI -137 dBm; 42, 43 zero
+    "c4";                      // 44 XOR of bytes 4..43
+
+Beacon nav_expected() {
+  Beacon b;
+  b.packet_id = 8;
+  b.boot_count = 3;
+  b.time_ms = 60000;
+  b.phase = MissionPhase::cruise;
+  b.battery_percent = 50;
+  b.summary = Summary::of(NavSummary{2, 4321, 25, 120, 0, 3});
+  return b;
+}
+
 Beacon commands_expected() {
   Beacon b;
   b.satellite_id = 0x3B;
@@ -435,6 +474,7 @@ const Golden kGolden[] = {
     {"crosslink", kCrosslinkHex, crosslink_expected}, {"gps", kGpsHex, gps_expected},
     {"unknown", kUnknownHex, unknown_expected},
     {"health", kHealthHex, health_expected},       {"commands", kCommandsHex, commands_expected},
+    {"nav", kNavHex, nav_expected},
 };
 
 TEST(BeaconGolden, LiteralsAre45BytesWithAValidCheckByte) {
@@ -882,6 +922,7 @@ TEST(BeaconSchema, DocListsExactlyTheCodeTables) {
   add_rows(kGpsFields, kBeaconSummaryOffset, code);
   add_rows(kHealthFields, kBeaconSummaryOffset, code);
   add_rows(kCommandFields, kBeaconSummaryOffset, code);
+  add_rows(kNavFields, kBeaconSummaryOffset, code);
   for (const auto& r : code)
     EXPECT_EQ(doc.count(r), 1u) << "code field not documented once: " << std::get<3>(r) << " byte "
                                 << std::get<0>(r) << " bits " << std::get<1>(r) << " size "

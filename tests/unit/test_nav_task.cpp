@@ -120,6 +120,16 @@ TEST(NavTask, ConfiguresBinaryFeedsTheFilterAndLogsItsEstimate) {
   EXPECT_LT(std::sqrt(dx * dx + dy * dy + dz * dz), 8.0);  // 10 m fixes, filtered
   EXPECT_GT(last.variance[0], 0.0f);
   EXPECT_NEAR(last.fixes, 60, 1);
+  // The 'N' beacon summary: tracking, every fix counted, a few metres of sigma.
+  swarmsat::comms::NavSummary ns;
+  ASSERT_TRUE(nav.nav_summary(600000000, ns));
+  EXPECT_EQ(ns.status, 2u);
+  EXPECT_EQ(ns.fixes, nav.stats().fixes_used);
+  EXPECT_GT(ns.pos_sigma_dm, 0u);
+  EXPECT_LT(ns.pos_sigma_dm, 100u);
+  EXPECT_LE(ns.age_s, 1u);
+  EXPECT_TRUE(nav.nav_summary(700000000, ns));
+  EXPECT_EQ(ns.status, 3u);  // no fix for 100 s: coasting
   bool nav_line = false;
   for (const std::string& l : console_uart.lines()) nav_line |= l.rfind("NAV node=sat gps_ms=", 0) == 0;
   EXPECT_TRUE(nav_line);
