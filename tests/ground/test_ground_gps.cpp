@@ -14,8 +14,8 @@ namespace {
 
 using namespace swarmsat;
 using namespace swarmsat::ground;
-using swarmsat::ground::test::run_tool;
 using swarmsat::ground::test::json_lines;
+using swarmsat::ground::test::run_tool;
 using swarmsat::ground::test::TempDir;
 using swarmsat::ground::test::write_file;
 
