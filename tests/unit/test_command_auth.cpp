@@ -43,11 +43,7 @@ constexpr uint8_t kSat = 0x3A;
 constexpr hal::StorageGeometry kGeo = {16384, 512, 8192};
 
 Bytes sign(uint8_t cmd, uint32_t seq, const Bytes& args, uint8_t sat = kSat, KeyRef key = kKey) {
-  Bytes out(kCommandMaxFrameSize);
-  auto r = encode_command(sat, cmd, seq, args.data(), args.size(), key, out.data(), out.size());
-  EXPECT_TRUE(r.ok());
-  out.resize(r.value_or(0));
-  return out;
+  return swarmsat::test::sign_command(sat, cmd, seq, args, key);
 }
 Bytes ping(uint32_t seq) { return sign(static_cast<uint8_t>(CommandId::ping), seq, {}); }
 

@@ -64,11 +64,7 @@ uint8_t id(CommandId c) { return static_cast<uint8_t>(c); }
 
 Bytes sign(CommandId cmd, uint32_t seq, const Bytes& args = {}, uint8_t sat = kSat,
            KeyRef key = kKey) {
-  Bytes out(kCommandMaxFrameSize);
-  auto r = encode_command(sat, id(cmd), seq, args.data(), args.size(), key, out.data(), out.size());
-  EXPECT_TRUE(r.ok());
-  out.resize(r.value_or(0));
-  return out;
+  return swarmsat::test::sign_command(sat, id(cmd), seq, args, key);
 }
 Bytes param(ParamId p, uint32_t v) {
   return {static_cast<uint8_t>(p), uint8_t(v >> 24), uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)};

@@ -66,12 +66,7 @@ constexpr uint64_t kMs = 1'000;
 constexpr hal::EventMask kDio0Event = 1u << 3;
 
 Bytes sign(CommandId cmd, uint32_t seq, const Bytes& args = {}) {
-  Bytes out(kCommandMaxFrameSize);
-  auto r = encode_command(kSat, static_cast<uint8_t>(cmd), seq, args.data(), args.size(), kKey, out.data(),
-                          out.size());
-  EXPECT_TRUE(r.ok());
-  out.resize(r.value_or(0));
-  return out;
+  return swarmsat::test::sign_command(kSat, static_cast<uint8_t>(cmd), seq, args);
 }
 
 Bytes start_args(const DownlinkRequest& q) {

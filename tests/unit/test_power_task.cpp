@@ -76,12 +76,7 @@ AppConfig sat_config() {
 }
 
 Bytes sign(CommandId cmd, uint32_t seq, const Bytes& args = {}) {
-  Bytes out(kCommandMaxFrameSize);
-  auto r = encode_command(kSat, static_cast<uint8_t>(cmd), seq, args.data(), args.size(), kKey,
-                          out.data(), out.size());
-  EXPECT_TRUE(r.ok());
-  out.resize(r.value_or(0));
-  return out;
+  return swarmsat::test::sign_command(kSat, static_cast<uint8_t>(cmd), seq, args);
 }
 Bytes set_mode(Mode m) { return {static_cast<uint8_t>(m)}; }
 
