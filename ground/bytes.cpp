@@ -69,6 +69,12 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+std::string sat_hex(unsigned id) {
+  char b[8];
+  std::snprintf(b, sizeof(b), "0x%02x", id & 0xFF);
+  return b;
+}
+
 std::string to_hex(const uint8_t* p, size_t n) {
   static const char* d = "0123456789abcdef";
   std::string s;

@@ -14,6 +14,8 @@ using Bytes = std::vector<uint8_t>;
 // Lower-case hex, no separators.
 std::string to_hex(const uint8_t* p, size_t n);
 inline std::string to_hex(const Bytes& b) { return to_hex(b.data(), b.size()); }
+// A satellite id as operators write it: "0x3a".
+std::string sat_hex(unsigned id);
 
 // Hex digits, optionally separated by spaces, tabs or colons (between bytes
 // or anywhere: "ff 3a", "ff:3a", "ff3a"). An optional leading "0x" is

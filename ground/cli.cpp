@@ -91,12 +91,6 @@ std::string join(const std::vector<std::string>& w) {
   return s;
 }
 
-std::string sat_hex(unsigned id) {
-  char b[8];
-  std::snprintf(b, sizeof(b), "0x%02x", id & 0xFF);
-  return b;
-}
-
 // ------------------------------------------------------------------ decode
 
 int cmd_decode(const Args& a, Streams io) {

@@ -249,7 +249,7 @@ Json decode_downlink_json(const Bytes& b, const Key* key) {
 
 Json decode_packet(const Bytes& b, const Key* key) {
   Json j;  // null until a rule matches
-  if (b.size() == kBeaconSize && b[0] == kBeaconBroadcast)
+  if (is_broadcast_beacon(b.data(), b.size()))
     j = decode_beacon_json(b.data(), b.size());
   if (j.is_null()) j = decode_downlink_json(b, key);
   if (j.is_null() && key != nullptr) j = decode_reply_json(b, *key);  // null when not a reply

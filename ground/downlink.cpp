@@ -20,14 +20,6 @@ namespace {
 // lasts at most ~15 min; the next one is over an hour away).
 constexpr uint64_t kPassGapUs = 20ull * 60 * 1000000;
 
-bool is_time(const Json& v) { return v.is_number_unsigned() || (v.is_number_integer() && v.get<int64_t>() >= 0); }
-
-std::string sat_hex(unsigned id) {
-  char b[8];
-  std::snprintf(b, sizeof(b), "0x%02x", id & 0xFF);
-  return b;
-}
-
 std::string ranges_text(const std::vector<std::pair<uint32_t, uint32_t>>& r) {
   std::string s;
   for (const auto& [a, b] : r) {
@@ -227,7 +219,7 @@ std::vector<Json> DownlinkSession::handle(const Json& msg) {
   const std::string type = msg["type"].get<std::string>();
   const Json done = {{"type", "done"}};
   const auto t_it = msg.find("t_us");
-  const uint64_t t = t_it != msg.end() && is_time(*t_it) ? t_it->get<uint64_t>() : 0;
+  const uint64_t t = t_it != msg.end() && is_json_time(*t_it) ? t_it->get<uint64_t>() : 0;
   if (type == "rx") {
     if (msg.value("crc_ok", false)) {
       Bytes b;

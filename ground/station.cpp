@@ -20,30 +20,24 @@ namespace {
 
 constexpr size_t kMaxLine = 64 * 1024;  // the protocol's bound on one JSON line
 
-std::string sat_hex(unsigned id) {
-  char b[8];
-  std::snprintf(b, sizeof(b), "0x%02x", id & 0xFF);
-  return b;
-}
-
 // Integral delays as integers in the tx line ("delay_ms":500, not 500.0).
 Json number(double v) {
   if (v >= 0 && v < 9e15 && std::floor(v) == v) return static_cast<uint64_t>(v);
   return v;
 }
 
-bool is_time(const Json& v) {
-  return v.is_number_unsigned() || (v.is_number_integer() && v.get<int64_t>() >= 0);
-}
-
 uint64_t t_us_of(const Json& msg) {
   const auto t = msg.find("t_us");
-  if (t == msg.end() || !is_time(*t))
+  if (t == msg.end() || !is_json_time(*t))
     throw IoError("protocol: '" + msg.value("type", std::string("?")) + "' without a t_us >= 0");
   return t->get<uint64_t>();
 }
 
 }  // namespace
+
+bool is_json_time(const Json& v) {
+  return v.is_number_unsigned() || (v.is_number_integer() && v.get<int64_t>() >= 0);
+}
 
 StationSession::StationSession(StationConfig cfg, std::ostream& log, std::ostream& err)
     : cfg_(std::move(cfg)), log_(log), err_(err) {}
@@ -57,7 +51,7 @@ Json StationSession::base_line(const char* type, const Json& msg) const {
   Json j;
   j["type"] = type;
   const auto t = msg.find("t_us");
-  if (t != msg.end() && is_time(*t)) {
+  if (t != msg.end() && is_json_time(*t)) {
     j["t_us"] = *t;
     j["t_s"] = static_cast<double>(t->get<uint64_t>()) / 1e6;
   }

@@ -23,6 +23,9 @@ struct StationConfig {
   std::vector<Action> actions;
 };
 
+// A protocol time field (t_us): a non-negative integer.
+bool is_json_time(const Json& v);
+
 // What run_station drives: the protocol logic of one tool without the
 // socket (`station` here, `downlink` in ground/downlink.hpp).
 class LockstepSession {

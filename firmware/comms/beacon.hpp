@@ -21,6 +21,13 @@ inline constexpr size_t kBeaconSummarySize = 9;
 inline constexpr size_t kBeaconCheckOffset = 44;  // XOR of packet bytes 4..43 (body 0..39)
 inline constexpr uint8_t kBeaconBroadcast = 0xFF;
 
+// A beacon as heard in a listening slot (a teammate's, or any satellite's):
+// beacon-sized and broadcast. Never a command, which is addressed to one
+// satellite id (never 0xFF).
+constexpr bool is_broadcast_beacon(const uint8_t* p, size_t len) {
+  return len == kBeaconSize && p != nullptr && p[0] == kBeaconBroadcast;
+}
+
 // The flown satellite ids (littlefoot, petrie, cera). Ours are configured;
 // decode_beacon() takes the list it accepts.
 inline constexpr uint8_t kVr3xSatelliteIds[] = {0x3A, 0x3B, 0x3C};

@@ -3,12 +3,6 @@
 namespace swarmsat::tasks {
 namespace {
 
-// A teammate's beacon heard in our window: broadcast, beacon-sized. Not a
-// command (our commands are addressed to a satellite id, never 0xFF).
-bool is_teammate_beacon(const uint8_t* p, size_t len) {
-  return len == comms::kBeaconSize && p[0] == comms::kBeaconBroadcast;
-}
-
 // 2S Li-ion: 7.0 V empty .. 8.4 V full, linear (the power model refines it).
 double battery_percent(uint32_t mv) {
   if (mv <= 7000) return 0;
@@ -157,7 +151,7 @@ bool BeaconTask::on_packet(uint64_t now_us) {
     return false;
   }
   const size_t len = p.value().length;
-  if (is_teammate_beacon(buf, len)) {
+  if (comms::is_broadcast_beacon(buf, len)) {
     ++stats_.teammate_beacons;  // counted apart, never authenticated
     return false;
   }

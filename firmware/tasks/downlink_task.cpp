@@ -13,10 +13,6 @@ constexpr uint32_t kScanCallsPerPacket = 8;
 
 uint64_t last_ms_of(uint32_t s) { return s == 0xFFFFFFFFu ? ~uint64_t{0} : uint64_t{s} * 1000 + 999; }
 
-bool is_teammate_beacon(const uint8_t* p, size_t len) {
-  return len == comms::kBeaconSize && p[0] == comms::kBeaconBroadcast;
-}
-
 }  // namespace
 
 Status DownlinkTask::start(const comms::DownlinkRequest& req, uint32_t session, uint64_t now_us) {
@@ -281,7 +277,7 @@ bool DownlinkTask::on_packet(uint64_t now_us) {
     apply_ack(a.value(), now_us);
     return true;
   }
-  if (is_teammate_beacon(buf, len) || sink_ == nullptr) return false;
+  if (comms::is_broadcast_beacon(buf, len) || sink_ == nullptr) return false;
   ++stats_.commands_heard;
   in_sink_ = true;
   const size_t n = sink_->on_uplink(buf, len, p.value().rssi_dbm, now_us, reply_, sizeof(reply_));

@@ -73,6 +73,14 @@ class RfWorld {
   orbit::StateVector state_of(size_t node, uint64_t t_us) const {
     return orbits_[node]->state_at(static_cast<double>(t_us) / 1e6);
   }
+  // The same in the Earth-fixed frame (GMST; velocity relative to the
+  // rotating Earth), as a GPS receiver reports it.
+  orbit::StateVector ecef_state_of(size_t node, uint64_t t_us) const {
+    const orbit::StateVector s = state_of(node, t_us);
+    const double g = orbit::gmst_rad(epoch_jd_ + static_cast<double>(t_us) / 86400e6);
+    const orbit::Vec3 r = orbit::eci_to_ecef(s.r, g), v = orbit::eci_to_ecef(s.v, g);
+    return {r, {v.x + orbit::kEarthRotationRate * r.y, v.y - orbit::kEarthRotationRate * r.x, v.z}};
+  }
   double epoch_jd() const { return epoch_jd_; }
   std::vector<StationSummary> station_summaries() const;
   bool has_stations() const { return !stations_.empty(); }

@@ -124,12 +124,9 @@ void Simulator::attach_gps(Node& n) {
         GpsTruth t;
         t.jd_utc = rf_ ? rf_->epoch_jd() + static_cast<double>(t_us) / 86400e6 : 2461406.5;
         if (!rf_ || !rf_->has_orbit(index)) return t;
-        const orbit::StateVector s = rf_->state_of(index, t_us);
-        const double g = orbit::gmst_rad(t.jd_utc);
-        t.r_ecef = orbit::eci_to_ecef(s.r, g);
-        // v_ecef = R v_eci - w x r_ecef
-        const orbit::Vec3 v = orbit::eci_to_ecef(s.v, g);
-        t.v_ecef = {v.x + 7.292115e-5 * t.r_ecef.y, v.y - 7.292115e-5 * t.r_ecef.x, v.z};
+        const orbit::StateVector s = rf_->ecef_state_of(index, t_us);
+        t.r_ecef = s.r;
+        t.v_ecef = s.v;
         return t;
       },
       [this, raw](uint64_t, const std::vector<uint8_t>& bytes) {
@@ -339,8 +336,8 @@ void Simulator::apply_faults() {
 // mid-operation, its loads go to zero.
 void Simulator::power_off(Node& n, uint64_t back_on_at) {
   if (n.uhf) n.uhf->set_reset_line(n.local_us, false);
-  for (uint8_t b = 0; b < 8; ++b)  // a latched-up device is power-cycled with the board
-    if (I2cBusModel* bus = n.devices.i2c_bus(b)) bus->clear_sda_fault();
+  // A latched-up device is power-cycled with the board.
+  n.devices.for_each_i2c_bus([](I2cBusModel& bus) { bus.clear_sda_fault(); });
   if (n.log_flash) n.log_flash->cut_power_at(n.local_us, SpiNorCutMode::scatter);
   if (n.power) {
     advance_power(n, n.local_us);
@@ -510,12 +507,11 @@ const SimSummary& Simulator::run() {
   summary_.wall_s = wall_now() - wall_start_;
   summary_.nodes.clear();
   for (auto& np : nodes_) {
-    for (uint8_t b = 0; b < 8; ++b)
-      if (const I2cBusModel* bus = np->devices.i2c_bus(b)) {
-        np->sum.i2c_stuck += bus->stats().stuck;
-        np->sum.i2c_recovery_attempts += bus->stats().recovery_attempts;
-        np->sum.i2c_recoveries += bus->stats().recoveries;
-      }
+    np->devices.for_each_i2c_bus([&](const I2cBusModel& bus) {
+      np->sum.i2c_stuck += bus.stats().stuck;
+      np->sum.i2c_recovery_attempts += bus.stats().recovery_attempts;
+      np->sum.i2c_recoveries += bus.stats().recoveries;
+    });
     if (np->gps) {
       np->sum.has_gps = true;
       np->sum.gps_epochs = np->gps->stats().epochs;

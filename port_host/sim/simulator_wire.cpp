@@ -466,10 +466,10 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
 void Simulator::nav_report(Node& n, std::map<std::string, std::string> f) {
   if (!rf_ || !rf_->has_orbit(n.index)) return;
   const double gps_s = static_cast<double>(to_u64(f["gps_ms"])) / 1000.0;
-  const double t_s = ((gps_s - 18.0) / 86400.0 + 2444244.5 - rf_->epoch_jd()) * 86400.0;
+  const double t_s = (jd_of_gps_seconds(gps_s) - rf_->epoch_jd()) * 86400.0;
   if (t_s < 0) return;
   const auto t_us = static_cast<uint64_t>(t_s * 1e6 + 0.5);
-  const orbit::Vec3 r = orbit::eci_to_ecef(rf_->state_of(n.index, t_us).r, orbit::gmst_rad(rf_->epoch_jd() + t_s / 86400.0));
+  const orbit::Vec3 r = rf_->ecef_state_of(n.index, t_us).r;
   auto cm = [&](const char* k) { return static_cast<double>(std::stoll(f[k].empty() ? "0" : f[k])) / 100.0; };
   const double dx = cm("x_cm") - r.x, dy = cm("y_cm") - r.y, dz = cm("z_cm") - r.z;
   const double e = std::sqrt(dx * dx + dy * dy + dz * dz);

@@ -113,7 +113,7 @@ TEST(NavTask, ConfiguresBinaryFeedsTheFilterAndLogsItsEstimate) {
   // The last record against the truth at its GPS time.
   const auto& last = sink.records.back();
   const double gps_s = last.gps_ms / 1000.0;
-  const double t_s = ((gps_s - 18.0) / 86400.0 + 2444244.5 - kJd0) * 86400.0;
+  const double t_s = (sim::jd_of_gps_seconds(gps_s) - kJd0) * 86400.0;
   const sim::GpsTruth tr = truth.at(static_cast<uint64_t>(t_s * 1e6 + 0.5));
   const double dx = last.pos_cm[0] / 100.0 - tr.r_ecef.x, dy = last.pos_cm[1] / 100.0 - tr.r_ecef.y,
                dz = last.pos_cm[2] / 100.0 - tr.r_ecef.z;

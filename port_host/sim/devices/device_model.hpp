@@ -67,6 +67,11 @@ class DeviceRegistry {
     auto it = i2c_.find(bus);
     return it == i2c_.end() ? nullptr : &it->second;
   }
+  // Every bus with something on it.
+  template <class F>
+  void for_each_i2c_bus(F f) {
+    for (auto& [bus, model] : i2c_) f(model);
+  }
   // A node's I2C transaction: through the bus, nack on a bus with nothing on it.
   hal::Status i2c_transfer(uint8_t bus, uint8_t addr, uint64_t now_us, const uint8_t* wdata,
                            size_t wlen, uint8_t* rdata, size_t rlen) {

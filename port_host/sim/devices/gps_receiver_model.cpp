@@ -9,8 +9,6 @@ namespace swarmsat::sim {
 namespace {
 
 constexpr uint64_t kSecond = 1000000;
-constexpr double kGpsEpochJd = 2444244.5;  // 1980-01-06T00:00Z
-constexpr int kGpsUtcLeap = 18;
 constexpr double kRadToDeg = 57.29577951308232;
 constexpr double kKnotsPerMps = 1.0 / 0.514444;
 
@@ -162,7 +160,7 @@ void GpsReceiverModel::emit_epoch(uint64_t epoch_us) {
     v = v + orbit::Vec3{n01(rng_), n01(rng_), n01(rng_)} * cfg_.vel_sigma_mps;
   }
   const orbit::Geodetic g = orbit::ecef_to_geodetic(r);
-  const double gps_s = (truth.jd_utc - kGpsEpochJd) * 86400.0 + kGpsUtcLeap;
+  const double gps_s = gps_seconds_of_jd(truth.jd_utc);
   const uint32_t week = static_cast<uint32_t>(std::floor(gps_s / 604800.0));
   const double tow = gps_s - week * 604800.0;
   const int svs = fix ? 9 : 0;

@@ -21,6 +21,13 @@
 
 namespace swarmsat::sim {
 
+// GPS time against the simulator's UTC: seconds since 1980-01-06T00:00Z,
+// running 18 leap seconds ahead of UTC (since 2017-01-01).
+inline constexpr double kGpsEpochJd = 2444244.5;
+inline constexpr int kGpsUtcLeapSeconds = 18;
+constexpr double gps_seconds_of_jd(double jd_utc) { return (jd_utc - kGpsEpochJd) * 86400.0 + kGpsUtcLeapSeconds; }
+constexpr double jd_of_gps_seconds(double gps_s) { return kGpsEpochJd + (gps_s - kGpsUtcLeapSeconds) / 86400.0; }
+
 struct GpsReceiverConfig {
   double pos_sigma_m = 10.0;   // per axis, ECEF (the thesis' 10 m; AeroCube-4 measured ~20 m)
   double vel_sigma_mps = 0.3;  // per axis (the thesis' 30 cm/s case)
