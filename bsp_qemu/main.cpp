@@ -24,6 +24,7 @@
 #include "bsp_qemu/stack_usage.hpp"
 #include "bsp_qemu/systick_clock.hpp"
 #include "firmware/app/app.hpp"
+#include "firmware/app/config_parse.hpp"
 #include "firmware/app/selftest.hpp"
 #include "firmware/core/invariant.hpp"
 #include "firmware/core/line_writer.hpp"
@@ -163,7 +164,9 @@ int main() {
   if (equal(cmd.mode, "fault")) run_fault_mode();
   if (equal(cmd.mode, "ekf-bench")) {
     uint32_t n = 0;
-    for (const char* p = cmd.args; *p >= '0' && *p <= '9' && n < 100000000u; ++p) n = n * 10 + static_cast<uint32_t>(*p - '0');
+    size_t len = 0;
+    while (cmd.args[len] != 0) ++len;
+    if (!swarmsat::app::parse_u32(cmd.args, len, n)) return usage(uart0, cmd);
     const double sum = swarmsat::nav::run_ekf_benchmark(n);
     swarmsat::LineWriter<96> w;
     w.str("EKF-BENCH").kv("steps", n).str(" checksum=").fixed(static_cast<int64_t>(sum * 1000.0), 3);

@@ -12,6 +12,8 @@ bool same(const char* a, size_t alen, const char* b) {
   return b[i] == 0;
 }
 
+}  // namespace
+
 bool parse_u32(const char* s, size_t len, uint32_t& out) {
   if (len == 0 || len > 10) return false;
   uint64_t v = 0;
@@ -23,6 +25,8 @@ bool parse_u32(const char* s, size_t len, uint32_t& out) {
   out = static_cast<uint32_t>(v);
   return true;
 }
+
+namespace {
 
 // Task periods are 32-bit microseconds in the scheduler.
 constexpr uint32_t kMaxPeriodS = 4294;

@@ -4,6 +4,7 @@
 // never fatal: the defaults stay.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 
 #include "firmware/app/board.hpp"
 
@@ -13,6 +14,10 @@ struct ConfigParseResult {
   unsigned applied = 0;
   unsigned rejected = 0;  // unknown key or malformed value
 };
+
+// len decimal digits, the whole of them, to a u32 (false on anything else
+// or an overflow).
+bool parse_u32(const char* s, size_t len, uint32_t& out);
 
 // `name_buf` receives the value of name= (the AppConfig keeps a pointer to it).
 ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf, size_t name_cap);

@@ -85,3 +85,5 @@ swarmsat_qemu_test(qemu_sim_no_fifo
 # the FPU image (bench/run-ekf-insns counts their instructions).
 swarmsat_qemu_test(qemu_ekf_bench
   MODE "ekf-bench 100" EXPECT 0 MATCH "EKF-BENCH steps=100 checksum=[0-9]+\\.[0-9]+\n")
+swarmsat_qemu_test(qemu_ekf_bench_bad_count
+  MODE "ekf-bench 12x" EXPECT 2 MATCH "USAGE")
