@@ -14,6 +14,14 @@ bool gps_powered_in(app::Mode m) { return m == app::Mode::nominal || m == app::M
 // A gap after which the filter starts again from the next fix rather than
 // coast: twice the longest outage the tests fly (20 min) is plenty.
 constexpr double kMaxCoastS = 2400.0;
+// Without fixes the filter coasts, this far behind the receiver's time so
+// that a fix arriving late (latency, a slow UART) is still ahead of it.
+constexpr double kCoastLagS = 2.0;
+// At most this much propagation per run (one RK4 step a second of it):
+// catching up after a gap is spread over runs instead of stalling one.
+constexpr double kMaxPropagationPerRunS = 30.0;
+// A fix this far behind the filter means the receiver's time jumped back.
+constexpr double kMaxStaleS = 60.0;
 
 }  // namespace
 
@@ -34,9 +42,20 @@ void NavTask::on_fix(const drivers::GpsFix& fix) {
     env_ = {nav::sun_position(jd), nav::moon_position(jd)};
     env_time_s_ = t;
   }
-  if (ekf_.initialised() && (t <= ekf_.time_s() || t - ekf_.time_s() > kMaxCoastS)) {
-    ++stats_.filter_resets;
-    ekf_ = nav::OrbitEkf<float>(ekf_.config());
+  latest_fix_s_ = t;
+  latest_fix_us_ = now_us_;
+  if (ekf_.initialised()) {
+    const double ahead = t - ekf_.time_s();
+    if (ahead > kMaxCoastS || ahead < -kMaxStaleS) {
+      ++stats_.filter_resets;
+      ekf_ = nav::OrbitEkf<float>(ekf_.config());
+    } else if (ahead <= 0) {
+      ++stats_.fixes_stale;  // older than where the filter has coasted to
+      return;
+    } else if (ahead > kMaxPropagationPerRunS) {
+      ++stats_.fixes_deferred;  // run() catches up first
+      return;
+    }
   }
   ++stats_.fixes_used;
   last_fix_us_ = now_us_;
@@ -48,6 +67,19 @@ void NavTask::on_fix(const drivers::GpsFix& fix) {
   (void)ekf_.update(ri, &vi);
 }
 
+// No fix this second (an outage, or catching up after a gap): propagate
+// towards the receiver's time as the spacecraft clock tells it, a bounded
+// stretch per run, so the estimate (and its growing covariance) is current.
+void NavTask::coast(uint64_t now_us) {
+  if (!ekf_.initialised() || latest_fix_us_ > now_us) return;
+  const double target = latest_fix_s_ + static_cast<double>(now_us - latest_fix_us_) / 1e6 - kCoastLagS;
+  if (target - ekf_.time_s() < 1.0) return;         // fixes are flowing: they move the filter
+  if (target - ekf_.time_s() > kMaxCoastS) return;  // the next fix starts it again
+  const double limit = ekf_.time_s() + kMaxPropagationPerRunS;
+  ekf_.predict_to(std::floor(target < limit ? target : limit), env_);
+  ++stats_.coast_runs;
+}
+
 void NavTask::report(uint64_t now_us) {
   if (!ekf_.initialised()) return;
   // ECEF at the estimate's own time (the last fix's GPS second).
@@ -57,11 +89,15 @@ void NavTask::report(uint64_t now_us) {
   nav::Vec3 re, ve;
   nav::eci_to_ecef(nav::gmst_rad(jd), ekf_.position(), ekf_.velocity(), re, ve);
   const double sp = static_cast<double>(ekf_.covariance(0, 0) + ekf_.covariance(1, 1) + ekf_.covariance(2, 2));
-  LineWriter<200> w;
+  const double sv = static_cast<double>(ekf_.covariance(3, 3) + ekf_.covariance(4, 4) + ekf_.covariance(5, 5));
+  LineWriter<240> w;
   w.str("NAV").kv("node", node_).kv("gps_ms", static_cast<uint64_t>(t * 1000.0));
   w.str(" x_cm=").i64(static_cast<int64_t>(re.x * 100.0)).str(" y_cm=").i64(static_cast<int64_t>(re.y * 100.0));
   w.str(" z_cm=").i64(static_cast<int64_t>(re.z * 100.0));
+  w.str(" vx_mm=").i64(static_cast<int64_t>(ve.x * 1000.0)).str(" vy_mm=").i64(static_cast<int64_t>(ve.y * 1000.0));
+  w.str(" vz_mm=").i64(static_cast<int64_t>(ve.z * 1000.0));
   w.kv("sigma_cm", static_cast<uint64_t>(sp > 0 ? std::sqrt(sp) * 100.0 : 0.0));
+  w.kv("vsigma_mm", static_cast<uint64_t>(sv > 0 ? std::sqrt(sv) * 1000.0 : 0.0));
   w.kv("fixes", stats_.fixes_used).kv("rejected", ekf_.stats().rejected).kv("t_ms", now_us / 1000);
   console_.line(w);
   ++stats_.reports;
@@ -113,6 +149,7 @@ void NavTask::run(const core::RunContext& ctx) {
   }
   now_us_ = ctx.now_us;
   (void)gps_.poll(ctx.now_us);
+  coast(ctx.now_us);
   // Binary output once per power-on; again after a NACK or a lost ACK.
   const drivers::GpsCommandState cs = gps_.command_state();
   if (cs == drivers::GpsCommandState::nacked || cs == drivers::GpsCommandState::timed_out) {

@@ -5,7 +5,8 @@
 // through the driver (bounded per run), and feeds every committed 3D fix
 // with GPS time to the filter (firmware/nav/orbit_ekf.hpp): the first one
 // initialises it, the next ones propagate it to the fix's time and update
-// it. Every `report_period_s` it prints the estimate on the console
+// it. Without fixes (an outage) it coasts, 2 s behind the receiver's time by
+// the spacecraft clock, at most 30 s of propagation per run. Every `report_period_s` it prints the estimate on the console
 // ("NAV ..."), in ECEF at the estimate's GPS time, which the simulator
 // compares with its truth, and hands it to its sink (the flight log's
 // nav_state record, with the covariance diagonal). Never blocks: the configuration command's ACK is
@@ -27,7 +28,10 @@ namespace swarmsat::tasks {
 struct NavStats {
   uint32_t fixes_used = 0;       // 3D fixes with GPS time given to the filter
   uint32_t fixes_skipped = 0;    // committed records without a 3D fix, ECEF or GPS time
-  uint32_t filter_resets = 0;    // re-initialised (time going backwards, or after a long gap)
+  uint32_t filter_resets = 0;    // re-initialised (time jumping back, or after a gap over 40 min)
+  uint32_t fixes_stale = 0;      // not newer than the coasting filter
+  uint32_t fixes_deferred = 0;   // too far ahead for one run: the filter caught up first
+  uint32_t coast_runs = 0;       // runs that propagated without a fix
   uint32_t config_attempts = 0;  // binary output requested
   uint32_t config_failures = 0;  // NACK or no ACK
   uint32_t reports = 0;
@@ -53,6 +57,7 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   void on_fix(const drivers::GpsFix& fix) override;
   void on_reply(uint8_t, bool) override {}
   void report(uint64_t now_us);
+  void coast(uint64_t now_us);
 
   const app::ModeControl& modes_;
   app::Console& console_;
@@ -69,7 +74,9 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   NavStats stats_;
   NavSink* sink_ = nullptr;
   uint32_t fixes_at_report_ = 0;
-  uint64_t last_fix_us_ = 0;  // spacecraft time of the last fix used
+  uint64_t last_fix_us_ = 0;    // spacecraft time of the last fix used
+  double latest_fix_s_ = 0;     // GPS seconds of the latest valid fix, used or not
+  uint64_t latest_fix_us_ = 0;  // and the spacecraft time it arrived
   uint64_t now_us_ = 0;       // of the current run (fixes arrive inside poll())
   uint32_t rejected_at_report_ = 0;
 };

@@ -87,6 +87,30 @@ UhfFrontEndSpec parse_uhf(const json& o, const std::string& origin, const std::s
   return s;
 }
 
+GpsSpec parse_gps(const json& o, const std::string& origin, const std::string& where) {
+  only_keys(o, {"pos_sigma_m", "vel_sigma_mps", "ttff_s", "cocom_limits", "latency_s", "outages"}, origin, where);
+  GpsSpec g;
+  g.pos_sigma_m = number(o, "pos_sigma_m", g.pos_sigma_m, 0, 10000, origin, where);
+  g.vel_sigma_mps = number(o, "vel_sigma_mps", g.vel_sigma_mps, 0, 100, origin, where);
+  g.ttff_s = number(o, "ttff_s", g.ttff_s, 0, 3600, origin, where);
+  g.latency_s = number(o, "latency_s", g.latency_s, 0, 0.5, origin, where);
+  if (o.contains("cocom_limits")) {
+    if (!o.at("cocom_limits").is_boolean()) fail(origin, where + ".cocom_limits must be true or false");
+    g.cocom_limits = o.at("cocom_limits").get<bool>();
+  }
+  if (o.contains("outages")) {
+    const json& a = o.at("outages");
+    if (!a.is_array()) fail(origin, where + ".outages must be an array of [from_s, to_s]");
+    for (const json& w : a) {
+      if (!w.is_array() || w.size() != 2 || !w[0].is_number() || !w[1].is_number() ||
+          w[0].get<double>() < 0 || w[1].get<double>() <= w[0].get<double>())
+        fail(origin, where + ".outages: each must be [from_s, to_s] with 0 <= from_s < to_s");
+      g.outages.emplace_back(w[0].get<double>(), w[1].get<double>());
+    }
+  }
+  return g;
+}
+
 GroundStationSpec parse_station(const json& o, const std::string& origin, const std::string& where) {
   only_keys(o, {"name", "lat_deg", "lon_deg", "alt_m", "min_elevation_deg", "antenna_gain_dbi",
                 "cable_loss_db", "noise_figure_db", "tx_power_dbm", "frequency_hz",
@@ -215,12 +239,17 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
       for (const json& d : n.at("devices")) {
         const std::string dev = d.get<std::string>();
         if (dev != "sx1276" && dev != "dosimeter" && dev != "spi_nor" && dev != "gps")
-          fail(origin, where + ".devices: unknown device '" + dev + "' (sx1276, dosimeter, spi_nor)");
+          fail(origin, where + ".devices: unknown device '" + dev + "' (sx1276, dosimeter, spi_nor, gps)");
         spec.devices.push_back(dev);
       }
     }
     if (n.contains("orbit")) spec.orbit = parse_orbit(n.at("orbit"), origin, where + ".orbit");
     if (n.contains("uhf")) spec.uhf = parse_uhf(n.at("uhf"), origin, where + ".uhf");
+    if (n.contains("gps")) {
+      if (std::find(spec.devices.begin(), spec.devices.end(), "gps") == spec.devices.end())
+        fail(origin, where + ".gps: the node has no device \"gps\"");
+      spec.gps = parse_gps(n.at("gps"), origin, where + ".gps");
+    }
     if (n.contains("power")) {
       spec.has_power = true;
       spec.power = power::parse_power_spec(n.at("power"), origin, where + ".power");
@@ -230,7 +259,7 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
     }
     for (auto it = n.begin(); it != n.end(); ++it) {
       static const std::set<std::string> node_keys = {"name",    "kind",  "elf", "battery_v", "config",
-                                                      "devices", "orbit", "uhf", "power"};
+                                                      "devices", "orbit", "uhf", "gps",   "power"};
       if (!node_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
     }
     s.nodes.push_back(std::move(spec));

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "port_host/sim/power/power_spec.hpp"
@@ -40,6 +41,18 @@ struct UhfFrontEndSpec {
   double external_pa_db = 0;
 };
 
+// The GPS receiver model's settings (scenario node field "gps",
+// docs/gps-model.md): noise per ECEF axis, time to first fix, the standard
+// firmware's COCOM limits, and outages as [from, to) simulated seconds.
+struct GpsSpec {
+  double pos_sigma_m = 10.0;
+  double vel_sigma_mps = 0.3;
+  double ttff_s = 29.0;
+  bool cocom_limits = false;
+  double latency_s = 0.1;
+  std::vector<std::pair<double, double>> outages;
+};
+
 struct NodeSpec {
   std::string name;
   std::string kind = "host";  // host | qemu
@@ -49,6 +62,7 @@ struct NodeSpec {
   std::vector<std::string> devices;  // models on the node's buses: "sx1276"
   OrbitSpec orbit;
   UhfFrontEndSpec uhf;
+  GpsSpec gps;  // used with the device "gps"
   // The power model (docs/power-model.md); absent: the battery is fixed at
   // battery_v and nothing is charged or drawn.
   bool has_power = false;

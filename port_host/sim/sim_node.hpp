@@ -101,6 +101,14 @@ struct Simulator::Node {
   std::map<uint8_t, uint32_t> uart_event;           // the event bit each UART raises (uart_config)
   std::unique_ptr<GpsReceiverModel> gps;            // scenario device "gps"
   uint64_t gps_fixes_delivered = 0;
+  // The receiver's own error at each recent fix (GPS ms -> metres), for
+  // telling whether a NAV estimate beats the fix it was updated with.
+  std::map<int64_t, double> gps_fix_err_m;
+  struct NavSample {
+    double t_s, pos_err_m, vel_err_mps, sigma_m;
+  };
+  std::vector<NavSample> nav_samples;  // one per NAV line, for the summary plot
+  double nav_first_t_s = 0;            // of the first NAV line
   // the power model (scenario "power"): battery, solar input, loads
   std::unique_ptr<power::PowerModel> power;
   bool browned_out = false;  // the battery collapsed: the node is off until it recovers

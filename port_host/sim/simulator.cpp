@@ -115,6 +115,12 @@ void Simulator::attach_log_flash(Node& n) {
 void Simulator::attach_gps(Node& n) {
   namespace hb = hal::wire::board;
   GpsReceiverConfig cfg;
+  cfg.pos_sigma_m = n.spec.gps.pos_sigma_m;
+  cfg.vel_sigma_mps = n.spec.gps.vel_sigma_mps;
+  cfg.ttff_s = n.spec.gps.ttff_s;
+  cfg.cocom_limits = n.spec.gps.cocom_limits;
+  cfg.latency_s = n.spec.gps.latency_s;
+  cfg.outages = n.spec.gps.outages;
   cfg.seed = n.seed ^ 0x6E55u;
   Node* raw = &n;
   const size_t index = n.index;
@@ -136,6 +142,14 @@ void Simulator::attach_gps(Node& n) {
         if (ev != raw->uart_event.end()) raw->pending |= ev->second;
         ++raw->gps_fixes_delivered;
       });
+  n.gps->set_fix_listener([raw](const GpsReceiverModel::FixError& e) {
+    raw->sum.gps_pos_err_m.add(e.pos_err_m);
+    raw->sum.gps_vel_err_mps.add(e.vel_err_mps);
+    const auto ms = static_cast<int64_t>(std::llround(e.gps_s * 1000.0));
+    raw->gps_fix_err_m[ms] = e.pos_err_m;
+    // NAV lines name a fix of the last seconds: ten minutes is plenty.
+    raw->gps_fix_err_m.erase(raw->gps_fix_err_m.begin(), raw->gps_fix_err_m.lower_bound(ms - 600000));
+  });
   n.devices.add_timed(*n.gps);  // EN_GPS drives it (the constructor's pin handler)
 }
 
@@ -500,6 +514,7 @@ const SimSummary& Simulator::run() {
     n.sum.soc_end = n.power->soc();
   }
   write_power_plot();
+  write_nav_plot();
   write_flash_images();
   summary_.scenario = scenario_.name;
   summary_.seed = scenario_.seed;

@@ -44,6 +44,20 @@ struct SimOptions {
   double max_speed = 0;                 // > 0: at most this many times real time
 };
 
+// Mean, RMS and maximum of a series, accumulated one value at a time.
+struct RunningStats {
+  uint64_t n = 0;
+  double sum = 0, sum_sq = 0, max = 0;
+  void add(double v) {
+    ++n;
+    sum += v;
+    sum_sq += v * v;
+    if (v > max) max = v;
+  }
+  double mean() const { return n ? sum / static_cast<double>(n) : 0; }
+  double rms() const;
+};
+
 struct TaskSummary {
   uint64_t runs = 0, overruns = 0, worst_us = 0;
 };
@@ -63,9 +77,13 @@ struct NodeSummary {
   // The GPS receiver model (scenario device "gps"): epochs output, of them with a fix.
   bool has_gps = false;
   uint64_t gps_epochs = 0, gps_fixes = 0, gps_commands = 0;
-  // The on-board estimate (NAV lines) against the truth.
+  RunningStats gps_pos_err_m, gps_vel_err_mps;  // the raw fixes against the truth
+  // The on-board estimate (NAV lines) against the truth: all of them, and
+  // those after the warm-up (half an orbit after the first).
   uint64_t nav_reports = 0;
-  double nav_err_sum_m = 0, nav_err_sq_m2 = 0, nav_err_max_m = 0;
+  RunningStats nav_pos_err_m, nav_vel_err_mps, nav_conv_pos_err_m, nav_conv_vel_err_mps;
+  uint64_t nav_beats_fix = 0, nav_compared = 0;  // converged estimates closer than their last fix
+  double nav_warmup_s = 0;
   // With a power model: the battery over the run, and brown-outs.
   bool has_power = false;
   double battery_v_min = 0, battery_v_end = 0, soc_end = 0;
@@ -132,6 +150,7 @@ class Simulator {
   void advance_power(Node& n, uint64_t t_us);
   void set_radio_load(Node& n, uint64_t t_us);
   void write_power_plot() const;
+  void write_nav_plot() const;
   void deliver_rf();
   static uint64_t fault_us(const Fault& f);
   void apply_faults();

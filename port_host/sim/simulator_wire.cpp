@@ -462,22 +462,42 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
 }
 
 // A NAV line (firmware/tasks/nav_task): the on-board estimate in ECEF at a
-// GPS time, against the truth at that instant (GPS seconds = UTC + 18 s).
+// GPS time, against the truth at that instant (GPS seconds = UTC + 18 s),
+// and against the raw fix of that second (the receiver model's error).
 void Simulator::nav_report(Node& n, std::map<std::string, std::string> f) {
   if (!rf_ || !rf_->has_orbit(n.index)) return;
-  const double gps_s = static_cast<double>(to_u64(f["gps_ms"])) / 1000.0;
-  const double t_s = (jd_of_gps_seconds(gps_s) - rf_->epoch_jd()) * 86400.0;
+  const auto gps_ms = static_cast<int64_t>(to_u64(f["gps_ms"]));
+  const double t_s = (jd_of_gps_seconds(static_cast<double>(gps_ms) / 1000.0) - rf_->epoch_jd()) * 86400.0;
   if (t_s < 0) return;
   const auto t_us = static_cast<uint64_t>(t_s * 1e6 + 0.5);
-  const orbit::Vec3 r = rf_->ecef_state_of(n.index, t_us).r;
-  auto cm = [&](const char* k) { return static_cast<double>(std::stoll(f[k].empty() ? "0" : f[k])) / 100.0; };
-  const double dx = cm("x_cm") - r.x, dy = cm("y_cm") - r.y, dz = cm("z_cm") - r.z;
-  const double e = std::sqrt(dx * dx + dy * dy + dz * dz);
-  ++n.sum.nav_reports;
-  n.sum.nav_err_sum_m += e;
-  n.sum.nav_err_sq_m2 += e * e;
-  n.sum.nav_err_max_m = std::max(n.sum.nav_err_max_m, e);
-  log(n, "nav", "error_m=" + std::to_string(e));
+  const orbit::StateVector truth = rf_->ecef_state_of(n.index, t_us);
+  auto num = [&](const char* k, double scale) {
+    return static_cast<double>(std::stoll(f[k].empty() ? "0" : f[k])) * scale;
+  };
+  auto dist = [](double dx, double dy, double dz) { return std::sqrt(dx * dx + dy * dy + dz * dz); };
+  const double e = dist(num("x_cm", 0.01) - truth.r.x, num("y_cm", 0.01) - truth.r.y, num("z_cm", 0.01) - truth.r.z);
+  const double ev =
+      dist(num("vx_mm", 1e-3) - truth.v.x, num("vy_mm", 1e-3) - truth.v.y, num("vz_mm", 1e-3) - truth.v.z);
+  NodeSummary& s = n.sum;
+  if (s.nav_reports++ == 0) {
+    // Warm-up: half an orbit from the first estimate (the bound).
+    const double a = 6378137.0 + n.spec.orbit.altitude_km * 1000.0;
+    s.nav_warmup_s = M_PI * std::sqrt(a * a * a / 3.986004418e14);
+    n.nav_first_t_s = t_s;
+  }
+  s.nav_pos_err_m.add(e);
+  s.nav_vel_err_mps.add(ev);
+  if (t_s >= n.nav_first_t_s + s.nav_warmup_s) {
+    s.nav_conv_pos_err_m.add(e);
+    s.nav_conv_vel_err_mps.add(ev);
+    const auto fix = n.gps_fix_err_m.find(gps_ms);
+    if (fix != n.gps_fix_err_m.end()) {
+      ++s.nav_compared;
+      if (e < fix->second) ++s.nav_beats_fix;
+    }
+  }
+  n.nav_samples.push_back({t_s, e, ev, num("sigma_cm", 0.01)});
+  log(n, "nav", "error_m=" + std::to_string(e) + " vel_error_mps=" + std::to_string(ev));
 }
 
 }  // namespace swarmsat::sim

@@ -7,6 +7,8 @@
 
 namespace swarmsat::sim {
 
+double RunningStats::rms() const { return n ? std::sqrt(sum_sq / static_cast<double>(n)) : 0; }
+
 std::string format_summary(const SimSummary& s) {
   std::ostringstream o;
   char buf[256];
@@ -61,6 +63,27 @@ std::string format_summary(const SimSummary& s) {
                     n.brown_outs);
       o << buf;
     }
+  for (const NodeSummary& n : s.nodes)
+    if (n.nav_reports) {
+      std::snprintf(buf, sizeof(buf),
+                    "%-12s nav %llu estimates: position error %.1f m RMS (max %.1f), velocity %.1f cm/s RMS; "
+                    "after %.0f min warm-up %.1f m, %.1f cm/s RMS",
+                    n.name.c_str(), static_cast<unsigned long long>(n.nav_reports), n.nav_pos_err_m.rms(),
+                    n.nav_pos_err_m.max, 100.0 * n.nav_vel_err_mps.rms(), n.nav_warmup_s / 60.0,
+                    n.nav_conv_pos_err_m.rms(), 100.0 * n.nav_conv_vel_err_mps.rms());
+      o << buf;
+      if (n.gps_pos_err_m.n) {
+        std::snprintf(buf, sizeof(buf), "; raw fixes %.1f m, %.1f cm/s RMS", n.gps_pos_err_m.rms(),
+                      100.0 * n.gps_vel_err_mps.rms());
+        o << buf;
+      }
+      if (n.nav_compared) {
+        std::snprintf(buf, sizeof(buf), "; beats its fix %.1f%%",
+                      100.0 * static_cast<double>(n.nav_beats_fix) / static_cast<double>(n.nav_compared));
+        o << buf;
+      }
+      o << "\n";
+    }
   for (const StationSummary& st : s.stations) {
     std::string from;
     for (const auto& [name, count] : st.heard_from)
@@ -110,11 +133,27 @@ std::string summary_json(const SimSummary& s) {
       jn["gps_fixes"] = n.gps_fixes;
       jn["gps_commands"] = n.gps_commands;
     }
+    if (n.gps_pos_err_m.n) {
+      jn["gps_fix_err_rms_m"] = n.gps_pos_err_m.rms();
+      jn["gps_fix_vel_err_rms_mps"] = n.gps_vel_err_mps.rms();
+    }
     if (n.nav_reports) {
       jn["nav_reports"] = n.nav_reports;
-      jn["nav_err_mean_m"] = n.nav_err_sum_m / static_cast<double>(n.nav_reports);
-      jn["nav_err_rms_m"] = std::sqrt(n.nav_err_sq_m2 / static_cast<double>(n.nav_reports));
-      jn["nav_err_max_m"] = n.nav_err_max_m;
+      jn["nav_err_mean_m"] = n.nav_pos_err_m.mean();
+      jn["nav_err_rms_m"] = n.nav_pos_err_m.rms();
+      jn["nav_err_max_m"] = n.nav_pos_err_m.max;
+      jn["nav_vel_err_mean_mps"] = n.nav_vel_err_mps.mean();
+      jn["nav_vel_err_rms_mps"] = n.nav_vel_err_mps.rms();
+      jn["nav_vel_err_max_mps"] = n.nav_vel_err_mps.max;
+      jn["nav_warmup_s"] = n.nav_warmup_s;
+      jn["nav_conv_reports"] = n.nav_conv_pos_err_m.n;
+      jn["nav_conv_err_mean_m"] = n.nav_conv_pos_err_m.mean();
+      jn["nav_conv_err_rms_m"] = n.nav_conv_pos_err_m.rms();
+      jn["nav_conv_err_max_m"] = n.nav_conv_pos_err_m.max;
+      jn["nav_conv_vel_err_rms_mps"] = n.nav_conv_vel_err_mps.rms();
+      jn["nav_conv_vel_err_max_mps"] = n.nav_conv_vel_err_mps.max;
+      if (n.nav_compared)
+        jn["nav_beats_fix_pct"] = 100.0 * static_cast<double>(n.nav_beats_fix) / static_cast<double>(n.nav_compared);
     }
     if (n.has_power) {
       jn["battery_v_end"] = n.battery_v_end;

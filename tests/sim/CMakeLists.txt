@@ -131,6 +131,17 @@ swarmsat_sim_test(sim_gps_truth SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/gps_truth.j
          "sat:gps_commands:GE:1" "sat:nav_reports:GE:55" "sat:nav_err_rms_m:LE:5" "sat:nav_err_max_m:LE:12"
   LOG_LINES "sat power gps on" "NAV node=sat gps_ms=")
 
+# Issue 6 acceptance scenario: the main job itself (`make sim`), three
+# satellites for a day on the high-fidelity truth with GPS on; each one's
+# on-board estimate against the truth (summary, out/.../nav.png). Cera's
+# receiver has a 20-minute outage at 12 h: the filter coasts through it.
+swarmsat_sim_test(sim_vr3x_day SCENARIO ${PROJECT_SOURCE_DIR}/scenarios/vr3x.json
+  CHECKS "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON" "*:nav_reports:GE:1400" "*:nav_beats_fix_pct:GE:92"
+         "littlefoot:nav_conv_err_rms_m:LE:4" "petrie:nav_conv_err_rms_m:LE:4" "cera:nav_conv_err_rms_m:LE:6"
+         "*:nav_conv_vel_err_rms_mps:LE:0.05" "littlefoot:nav_conv_err_max_m:LE:10" "cera:nav_conv_err_max_m:LE:100"
+         "*:tasks.nav.overruns:EQ:0" "*:gps_fix_err_rms_m:GE:15")
+set_tests_properties(sim_vr3x_day PROPERTIES TIMEOUT 600)
+
 # Radios that hear each other while the others run ahead: every window hears
 # the next slot's beacon; strict lockstep must give the very same log.
 set(MATES ${CMAKE_CURRENT_SOURCE_DIR}/teammates.json)

@@ -152,4 +152,36 @@ TEST(GpsModel, CocomLimitsAndOutagesGiveEpochsWithoutAFix) {
   EXPECT_EQ(outage.gps.stats().fixes, outage.gps.stats().epochs - 10);
 }
 
+// The fix listener reports each fix's own error: its statistics follow the
+// configured noise (3-D RMS = sqrt(3) sigma) and outages report nothing.
+TEST(GpsModel, FixListenerReportsTheNoiseOfEveryFix) {
+  GpsReceiverConfig c;
+  c.ttff_s = 1;
+  c.pos_sigma_m = 20;
+  c.vel_sigma_mps = 1;
+  c.outages = {{100, 200}};
+  Rig rig(c);
+  std::vector<GpsReceiverModel::FixError> seen;
+  rig.gps.set_fix_listener([&](const GpsReceiverModel::FixError& e) { seen.push_back(e); });
+  rig.gps.set_power(0, true);
+  rig.run_to(1000 * kS);
+  ASSERT_EQ(seen.size(), rig.gps.stats().fixes);
+  double sp = 0, sv = 0;
+  for (const auto& e : seen) {
+    sp += e.pos_err_m * e.pos_err_m;
+    sv += e.vel_err_mps * e.vel_err_mps;
+  }
+  EXPECT_NEAR(std::sqrt(sp / seen.size()), 20 * std::sqrt(3.0), 2.0);
+  EXPECT_NEAR(std::sqrt(sv / seen.size()), std::sqrt(3.0), 0.1);
+  // GPS seconds a second apart (to the Julian date's ~40 us), the outage's 100 missing.
+  size_t gaps = 0;
+  for (size_t k = 1; k < seen.size(); ++k) {
+    const double step = seen[k].gps_s - seen[k - 1].gps_s;
+    const bool gap = std::fabs(step - 101.0) < 1e-3;
+    EXPECT_TRUE(std::fabs(step - 1.0) < 1e-3 || gap) << step;
+    gaps += gap;
+  }
+  EXPECT_EQ(gaps, 1u);
+}
+
 }  // namespace

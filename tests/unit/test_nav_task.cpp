@@ -54,14 +54,14 @@ constexpr double kA = 6378137.0 + 525e3;
 // 97.5 deg orbit, in ECEF by the firmware's frames, at whole seconds.
 struct Truth {
   std::vector<swarmsat::nav::Vec3> r, v;  // inertial, at t = 0, 1, 2, ... s
-  Truth() {
+  explicit Truth(int seconds = 700) {
     using namespace swarmsat::nav;
     const double vc = std::sqrt(kMuEarth / kA), inc = 97.5 * kPi / 180;
     Vec3 rr{kA, 0, 0}, vv{0, vc * std::cos(inc), vc * std::sin(inc)};
     const ForceEnv env{sun_position(kJd0), moon_position(kJd0)};
     const ForceParams p{0.015, 6.5e-8};
     auto acc = [&](const Vec3& a, const Vec3& b) { return acceleration(a, b, p, env).total; };
-    for (int s = 0; s <= 700; ++s) {
+    for (int s = 0; s <= seconds; ++s) {
       r.push_back(rr);
       v.push_back(vv);
       const Vec3 k1r = vv, k1v = acc(rr, vv);
@@ -80,6 +80,95 @@ struct Truth {
     return {{re.x, re.y, re.z}, {ve.x, ve.y, ve.z}, jd};
   }
 };
+
+// The receiver and the task on one clock, run once a second as the scheduler would.
+struct Bench {
+  explicit Bench(sim::GpsReceiverConfig cfg, int seconds)
+      : truth(seconds),
+        console(console_uart),
+        nav(gps_uart, modes, console, "sat", 60),
+        rx(
+            cfg, [this](uint64_t t) { return truth.at(t); },
+            [this](uint64_t, const std::vector<uint8_t>& b) {
+              gps_uart.rx.append(reinterpret_cast<const char*>(b.data()), b.size());
+            }) {
+    rx.set_power(0, true);
+  }
+  void run_to(uint64_t s_end) {
+    for (; s <= s_end; ++s) {
+      const uint64_t t = s * 1000000;
+      rx.advance_to(t);
+      nav.run({t, swarmsat::core::Wake::periodic, 0});
+      if (gps_uart.text.size() > written) {
+        rx.receive(t, reinterpret_cast<const uint8_t*>(gps_uart.text.data()) + written, gps_uart.text.size() - written);
+        written = gps_uart.text.size();
+      }
+    }
+  }
+  // The estimate against the truth at the filter's own time.
+  double error_m() const {
+    const auto& f = nav.filter();
+    const double t_s = (sim::jd_of_gps_seconds(f.time_s()) - kJd0) * 86400.0;
+    const auto i = static_cast<size_t>(std::lround(t_s));
+    return swarmsat::nav::norm(f.position() - truth.r[i]);
+  }
+  Truth truth;
+  swarmsat::test::FakeUart gps_uart, console_uart;
+  swarmsat::app::Console console;
+  Modes modes;
+  swarmsat::tasks::NavTask nav;
+  sim::GpsReceiverModel rx;
+  uint64_t s = 1;
+  size_t written = 0;
+};
+
+// A 20-minute outage: the filter coasts (its time keeps up with the
+// receiver's, 2 s behind; its covariance grows), nothing is reset, and the
+// first fixes after it are used and pull the estimate back.
+TEST(NavTask, CoastsThroughAnOutageAndTakesTheFixesAfterIt) {
+  sim::GpsReceiverConfig cfg;
+  cfg.ttff_s = 5;
+  cfg.outages = {{600, 1800}};
+  Bench b(cfg, 2400);
+  b.run_to(601);  // the fix of second 599 is read at 600
+  const double sigma_before = b.nav.filter().covariance(0, 0);
+  const uint32_t used = b.nav.stats().fixes_used;
+  const double t_before = b.nav.filter().time_s();  // second 599's
+  b.run_to(1790);
+  const double gps_now = t_before + (1790 - 599);
+  EXPECT_NEAR(b.nav.filter().time_s(), gps_now - 2.0, 1.01);  // current, 2 s behind
+  EXPECT_EQ(b.nav.stats().fixes_used, used);
+  EXPECT_GT(b.nav.stats().coast_runs, 1100u);
+  EXPECT_GT(b.nav.filter().covariance(0, 0), 10 * sigma_before);
+  EXPECT_LT(b.error_m(), 100.0);  // the same force model: the coast drifts little
+  b.run_to(2400);
+  EXPECT_EQ(b.nav.stats().filter_resets, 0u);
+  EXPECT_EQ(b.nav.stats().fixes_stale, 0u);
+  EXPECT_GT(b.nav.stats().fixes_used, used + 590);
+  EXPECT_LT(b.error_m(), 8.0);
+}
+
+// Fixes far ahead of the filter (the task did not run for five minutes):
+// it catches up 30 s per run instead of propagating 300 s in one.
+TEST(NavTask, CatchesUpAfterAGapInBoundedStretches) {
+  sim::GpsReceiverConfig cfg;
+  cfg.ttff_s = 5;
+  Bench b(cfg, 1200);
+  b.run_to(300);
+  const double t0 = b.nav.filter().time_s();
+  // Five minutes in which the task did not run (the receiver talked on).
+  b.rx.advance_to(600 * 1000000);
+  b.gps_uart.rx.clear();
+  b.s = 601;
+  b.run_to(601);
+  EXPECT_LE(b.nav.filter().time_s() - t0, 31.0);
+  EXPECT_GE(b.nav.stats().fixes_deferred, 1u);
+  b.run_to(640);
+  EXPECT_EQ(b.nav.stats().filter_resets, 0u);
+  EXPECT_NEAR(b.nav.filter().time_s(), t0 + 339, 2.0);  // caught up and tracking
+  b.run_to(900);
+  EXPECT_LT(b.error_m(), 8.0);
+}
 
 TEST(NavTask, ConfiguresBinaryFeedsTheFilterAndLogsItsEstimate) {
   swarmsat::test::FakeUart gps_uart, console_uart;

@@ -102,6 +102,32 @@ TEST(Scenario, BadOrbitsAndStationsAreNamed) {
                 .find(".tool"),
             std::string::npos);
   EXPECT_NE(msg(R"({"nodes":[{"name":"a"}],"epoch_utc":"noon"})").find("epoch_utc"), std::string::npos);
+  // The GPS receiver's settings: only with the device, in range, outages as ordered pairs.
+  EXPECT_NE(msg(R"({"nodes":[{"name":"a","gps":{"pos_sigma_m":5}}]})").find("no device \"gps\""),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"nodes":[{"name":"a","devices":["gps"],"gps":{"pos_sigma_m":-1}}]})").find("gps.pos_sigma_m"),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"nodes":[{"name":"a","devices":["gps"],"gps":{"outages":[[20,10]]}}]})").find("gps.outages"),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"nodes":[{"name":"a","devices":["gps"],"gps":{"cocom_limits":1}}]})").find("cocom_limits"),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"nodes":[{"name":"a","devices":["gps"],"gps":{"noise":1}}]})").find("unknown field 'noise'"),
+            std::string::npos);
+}
+
+TEST(Scenario, GpsSettingsParseWithTheReceiversDefaults) {
+  const auto s = parse_scenario(R"({"nodes":[{"name":"a","devices":["gps"]},
+    {"name":"b","devices":["gps"],"gps":{"pos_sigma_m":100,"vel_sigma_mps":1,"ttff_s":60,
+     "cocom_limits":true,"outages":[[600,1800],[3000,3060]]}}]})",
+                                "t");
+  EXPECT_EQ(s.nodes[0].gps.pos_sigma_m, 10);
+  EXPECT_EQ(s.nodes[0].gps.vel_sigma_mps, 0.3);
+  EXPECT_TRUE(s.nodes[0].gps.outages.empty());
+  EXPECT_EQ(s.nodes[1].gps.pos_sigma_m, 100);
+  EXPECT_EQ(s.nodes[1].gps.ttff_s, 60);
+  EXPECT_TRUE(s.nodes[1].gps.cocom_limits);
+  ASSERT_EQ(s.nodes[1].gps.outages.size(), 2u);
+  EXPECT_EQ(s.nodes[1].gps.outages[1].first, 3000);
 }
 
 // A tool on the other end of the socket: answers every message with what

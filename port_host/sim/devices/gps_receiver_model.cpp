@@ -164,6 +164,11 @@ void GpsReceiverModel::emit_epoch(uint64_t epoch_us) {
   const uint32_t week = static_cast<uint32_t>(std::floor(gps_s / 604800.0));
   const double tow = gps_s - week * 604800.0;
   const int svs = fix ? 9 : 0;
+  if (fix && fix_listener_) {
+    const orbit::Vec3 dr = r - truth.r_ecef, dv = v - truth.v_ecef;
+    fix_listener_({gps_s, std::sqrt(dr.x * dr.x + dr.y * dr.y + dr.z * dr.z),
+                   std::sqrt(dv.x * dv.x + dv.y * dv.y + dv.z * dv.z)});
+  }
 
   std::vector<uint8_t> bytes;
   if (binary_) {

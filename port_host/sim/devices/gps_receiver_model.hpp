@@ -67,6 +67,14 @@ class GpsReceiverModel final : public TimedModel {
 
   bool binary_output() const { return binary_; }
   const GpsReceiverStats& stats() const { return stats_; }
+  // Called for every epoch with a fix: its GPS time and how far the output
+  // is from the truth (what the on-board filter has to beat).
+  struct FixError {
+    double gps_s = 0;
+    double pos_err_m = 0;
+    double vel_err_mps = 0;
+  };
+  void set_fix_listener(std::function<void(const FixError&)> f) { fix_listener_ = std::move(f); }
 
   // The frames, for tests and tools.
   static std::vector<uint8_t> binary_frame(const std::vector<uint8_t>& payload);
@@ -81,6 +89,7 @@ class GpsReceiverModel final : public TimedModel {
   GpsReceiverConfig cfg_;
   TruthFn truth_;
   OutFn out_;
+  std::function<void(const FixError&)> fix_listener_;
   std::mt19937_64 rng_;
   bool on_ = false;
   uint64_t on_since_us_ = 0;
