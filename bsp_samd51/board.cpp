@@ -29,6 +29,10 @@ constexpr uint32_t kPriorityTimebase = 7;
 constexpr uint32_t kPriorityRtc = 7;
 // The EIC handler only clears flags and raises wake-up bits.
 constexpr uint32_t kPriorityEic = 7;
+// The GPS USART one step above the rest: its deadline is the tightest (a
+// character every 1.04 ms at 9600 baud, two in the receive buffer), and its
+// handler moves one byte and raises a wake-up bit.
+constexpr uint32_t kPriorityGpsUart = 6;
 
 // Two erase units of the store hold the command sequence (app::SequenceStore),
 // as two hold the boot record; the linker script places both (and checks the
@@ -40,6 +44,13 @@ static_assert(kCommandStoreBlocks * NvmStorage::kEraseSize == 16384,
 // Radio 1 (pycubed::kRadio1Wiring): the UHF SX1276.
 static_assert(pycubed::kRadio1Wiring.spi.clock_hz <= 10000000, "SX1276 SPI runs at 10 MHz at most");
 static_assert(pycubed::kRadio1Wiring.dio0_extint < regs::eic::kLines);
+
+// The GPS UART: the SERCOM5_n_Handler names below, and the bit the host
+// board raises for its GPS UART (hal/wire/board_map.hpp kEventGpsRx).
+static_assert(pycubed::kGpsWiring.sercom.index == 5 && pycubed::kGpsWiring.sercom.irq_first == 66,
+              "SERCOM5_0..3_Handler are IRQs 66-69");
+static_assert(pycubed::kGpsWiring.baud == 9600, "the S1216 talks 9600 baud after power-on");
+static_assert(kEventGpsRx == (1u << 2), "the host board's GPS RX bit");
 
 template <typename T>
 T& reg(uintptr_t base) {
@@ -78,8 +89,7 @@ void raise_board_events(hal::EventMask events) {
 }
 
 PyCubedBoard::PyCubedBoard()
-    : reset_(reg<regs::Rstc>(regs::kRstcBase), reg<regs::Scb>(regs::kScbBase), &fault_record_slot(),
-             cortex_m::ops()),
+    : reset_(reg<regs::Rstc>(regs::kRstcBase), reg<regs::Scb>(regs::kScbBase), &fault_record_slot(), cortex_m::ops()),
       clocks_(bring_up()),
       timebase_(reg<regs::TcCount32>(regs::kTc0Base), clocks_.timebase_hz, cortex_m::ops()),
       sleep_(reg<regs::RtcMode0>(regs::kRtcBase), reg<regs::Pm>(regs::kPmBase), reg<regs::Scb>(regs::kScbBase),
@@ -87,8 +97,7 @@ PyCubedBoard::PyCubedBoard()
       eic_(reg<regs::Eic>(regs::kEic.base), board_events()),
       console_(kEventConsoleRx),
       nvm_(reg<regs::Nvmctrl>(regs::kNvmctrlBase), &reg<regs::Cmcc>(regs::kCmccBase), boot_record_region()),
-      command_nvm_(reg<regs::Nvmctrl>(regs::kNvmctrlBase), &reg<regs::Cmcc>(regs::kCmccBase),
-                   command_store_region()),
+      command_nvm_(reg<regs::Nvmctrl>(regs::kNvmctrlBase), &reg<regs::Cmcc>(regs::kCmccBase), command_store_region()),
       watchdog_(reg<regs::Wdt>(regs::kWdtBase), reg<regs::Port>(regs::kPort.base).GROUP[pycubed::kWatchdogWdi.group],
                 pycubed::kWatchdogWdi.pin),
       adc0_(reg<regs::Adc>(pycubed::kBatteryAdc.base), clocks_.peripheral_hz, AdcConfig{}),
@@ -97,13 +106,16 @@ PyCubedBoard::PyCubedBoard()
       i2c_(reg<regs::Sercom>(pycubed::kI2cSercom.base), reg<regs::Port>(regs::kPort.base), pycubed::kI2cPins,
            clocks_.peripheral_hz, delay_on(timebase_)),
       dosimeter_{i2c_, pycubed::kDosimeterI2cAddress},
-      radio_spi_(reg<regs::Sercom>(pycubed::kSpiSercom.base), reg<regs::Port>(regs::kPort.base),
-                 pycubed::kSpiPins, clocks_.peripheral_hz),
-      uhf_(radio_spi_, reg<regs::Port>(regs::kPort.base), eic_, pycubed::kRadio1Wiring, kEventUhfDio0, delay_on(timebase_)),
+      radio_spi_(reg<regs::Sercom>(pycubed::kSpiSercom.base), reg<regs::Port>(regs::kPort.base), pycubed::kSpiPins,
+                 clocks_.peripheral_hz),
+      uhf_(radio_spi_, reg<regs::Port>(regs::kPort.base), eic_, pycubed::kRadio1Wiring, kEventUhfDio0,
+           delay_on(timebase_)),
       uhf_pins_{uhf_.spi(), uhf_.reset(), uhf_.dio0()},
       log_flash_(reg<regs::Qspi>(pycubed::kLogFlashQspi.base), reg<regs::Port>(regs::kPort.base),
                  pycubed::kLogFlashWiring, clocks_.cpu_hz, delay_on(timebase_)),
-      gps_enable_(reg<regs::Port>(regs::kPort.base), pycubed::kGpsEnable, delay_on(timebase_)) {
+      gps_enable_(reg<regs::Port>(regs::kPort.base), pycubed::kGpsEnable, delay_on(timebase_), sleep_),
+      gps_uart_(reg<regs::Sercom>(pycubed::kGpsWiring.sercom.base), reg<regs::Port>(regs::kPort.base),
+                pycubed::kGpsWiring, clocks_.peripheral_hz, board_events(), kEventGpsRx) {
   g_board = this;
   start_drivers();
 }
@@ -145,6 +157,7 @@ void PyCubedBoard::start_drivers() {
                       : status_.adc;
 
   start_gps_enable();
+  start_gps_uart();
   start_radio_bus();
   start_i2c_bus();
   start_log_flash();
@@ -171,8 +184,7 @@ void PyCubedBoard::start_radio_bus() {
   const hal::Status parked = park_chip_selects(port, pycubed::kSpiChipSelects, pycubed::kSpiChipSelectCount);
 
   static_assert(pycubed::kSpiSercom.apb == regs::ApbBus::b, "SERCOM2 is on APB B");
-  mclk.APBBMASK = mclk.APBBMASK | (1u << pycubed::kSpiSercom.apb_bit);
-  status_.radio_bus = connect_channel(gclk, pycubed::kSpiSercom.gclk_core, kGen48MHz, PollHook{});
+  status_.radio_bus = connect_sercom(mclk, gclk, pycubed::kSpiSercom, kGen48MHz, PollHook{});
   if (status_.radio_bus == hal::Status::ok) status_.radio_bus = radio_spi_.init(pycubed::kRadio1Spi);
   if (status_.radio_bus == hal::Status::ok) status_.radio_bus = parked;
 
@@ -192,8 +204,7 @@ void PyCubedBoard::start_i2c_bus() {
   regs::Gclk& gclk = reg<regs::Gclk>(regs::kGclkBase);
 
   static_assert(pycubed::kI2cSercom.apb == regs::ApbBus::d, "SERCOM4 is on APB D");
-  mclk.APBDMASK = mclk.APBDMASK | (1u << pycubed::kI2cSercom.apb_bit);
-  status_.i2c = connect_channel(gclk, pycubed::kI2cSercom.gclk_core, kGen48MHz, PollHook{});
+  status_.i2c = connect_sercom(mclk, gclk, pycubed::kI2cSercom, kGen48MHz, PollHook{});
   if (status_.i2c == hal::Status::ok) status_.i2c = i2c_.init(pycubed::kI2cSpeed, pycubed::kI2cRiseNs);
 }
 
@@ -215,6 +226,17 @@ void PyCubedBoard::start_log_flash() {
 void PyCubedBoard::start_gps_enable() {
   gps_enable_.write(false);  // the level first: the pin never drives high
   status_.gps_enable = gps_enable_.configure(hal::PinMode::output, hal::Edge::none);
+}
+
+// The GPS receiver's UART (SERCOM5, PB02 TX, PB03 RX, mux D) at 9600 baud
+// from GCLK1 (48 MHz: BAUD 65326), 8N1, not in standby (GpsPowerSwitch
+// keeps the core out of standby while the receiver is powered). The
+// receiver is still off here (EN_GPS low, start_gps_enable); its bytes
+// raise kEventGpsRx from SERCOM5_2/3_Handler once the App powers it.
+void PyCubedBoard::start_gps_uart() {
+  static_assert(pycubed::kGpsSercom.apb == regs::ApbBus::d, "SERCOM5 is on APB D");
+  status_.gps_uart = gps_uart_.start(GpsUartClocking{reg<regs::Mclk>(regs::kMclkBase), reg<regs::Gclk>(regs::kGclkBase),
+                                                     kGen48MHz, reg<regs::Nvic>(regs::kNvicBase), kPriorityGpsUart});
 }
 
 app::Board PyCubedBoard::board() {
@@ -242,6 +264,9 @@ app::Board PyCubedBoard::board() {
       // (status().log_flash says why).
       .log_flash = status_.log_flash == hal::Status::ok ? log_flash_.device() : nullptr,
       .gps_enable = status_.gps_enable == hal::Status::ok ? &gps_enable_ : nullptr,
+      // The GPS UART once SERCOM5 runs with its interrupts: the nav task then
+      // reads the receiver's bytes from the ring (none while EN_GPS is low).
+      .gps_uart = status_.gps_uart == hal::Status::ok ? &gps_uart_.uart() : nullptr,
   };
 }
 
@@ -253,6 +278,17 @@ extern "C" void TC0_Handler() {
 }
 extern "C" void RTC_Handler() {
   if (swarmsat::bsp::g_board != nullptr) swarmsat::bsp::g_board->on_rtc();
+}
+// The GPS UART (SERCOM5): DRE transmits, RXC and ERROR receive. SERCOM5_1
+// (TXC) is never enabled and keeps the default handler.
+extern "C" void SERCOM5_0_Handler() {
+  if (swarmsat::bsp::g_board != nullptr) swarmsat::bsp::g_board->on_gps_dre();
+}
+extern "C" void SERCOM5_2_Handler() {
+  if (swarmsat::bsp::g_board != nullptr) swarmsat::bsp::g_board->on_gps_rx();
+}
+extern "C" void SERCOM5_3_Handler() {
+  if (swarmsat::bsp::g_board != nullptr) swarmsat::bsp::g_board->on_gps_rx();
 }
 #define SWARMSAT_EIC_HANDLER(n)                                                  \
   extern "C" void EIC_##n##_Handler() {                                          \

@@ -15,6 +15,13 @@
 //                ADS122C04 at 0x40 (an assumption, docs/dosimeter.md)
 //   command_store NvmStorage: the two 8 KiB blocks below the boot record's
 //                (command sequence store, 0x78000, linker/samd51j19a.ld)
+//   log_flash    QspiSpi: the W25Q80DV on the QSPI in SPI mode, if the probe
+//                found it
+//   gps_enable   GpsPowerSwitch: EN_GPS (PB01, high = on), low from boot;
+//                while high the core sleeps in IDLE, never STANDBY
+//   gps_uart     SercomUsart: SERCOM5 (PB02 TX, PB03 RX, mux D) at 9600 8N1
+//                from GCLK1, RX interrupt driven into a 1 KiB ring (overruns
+//                counted), TX into a 256 B ring; wake-up bit kEventGpsRx
 //
 // Constructing it brings the clocks up first (120 MHz), then starts each
 // driver; what failed is in status(), nothing stops the boot.
@@ -25,6 +32,7 @@
 #include "bsp_samd51/drivers/adc_channel.hpp"
 #include "bsp_samd51/drivers/clock_init.hpp"
 #include "bsp_samd51/drivers/eic.hpp"
+#include "bsp_samd51/drivers/gps_receiver.hpp"
 #include "bsp_samd51/drivers/log_flash.hpp"
 #include "bsp_samd51/drivers/nvm_storage.hpp"
 #include "bsp_samd51/drivers/port_gpio.hpp"
@@ -45,8 +53,9 @@ inline constexpr uint32_t kBatteryDividerMilli = 3873;
 // the host board's (hal/wire/board_map.hpp), so the two compose alike.
 inline constexpr hal::EventMask kEventConsoleRx = 1u << 0;
 inline constexpr hal::EventMask kEventUhfDio0 = 1u << 1;  // radio 1 DIO0 rising (EIC line 5)
-static_assert((kEventConsoleRx & kEventUhfDio0) == 0);
-static_assert(((kEventConsoleRx | kEventUhfDio0) & hal::kEventShutdown) == 0);
+inline constexpr hal::EventMask kEventGpsRx = 1u << 2;    // GPS bytes waiting (SERCOM5 RXC)
+static_assert((kEventConsoleRx & kEventUhfDio0) == 0 && ((kEventConsoleRx | kEventUhfDio0) & kEventGpsRx) == 0);
+static_assert(((kEventConsoleRx | kEventUhfDio0 | kEventGpsRx) & hal::kEventShutdown) == 0);
 
 // What the bring-up did, for the boot report and telemetry.
 struct BoardStatus {
@@ -62,6 +71,7 @@ struct BoardStatus {
   hal::Status command_store = hal::Status::not_supported;  // its region is two erase blocks
   hal::Status log_flash = hal::Status::not_supported;  // QSPI up and the NOR flash answered its probe
   hal::Status gps_enable = hal::Status::not_supported;  // EN_GPS driven low (GPS off until a mode wants it)
+  hal::Status gps_uart = hal::Status::not_supported;    // SERCOM5 clocked, USART enabled, its NVIC lines on
   SupplyInfo supply{};
 };
 
@@ -79,6 +89,8 @@ class PyCubedBoard {
   void on_tc0() { timebase_.on_overflow(); }
   void on_rtc() { sleep_.on_rtc_interrupt(); }
   void on_eic() { eic_.on_interrupt(); }
+  void on_gps_dre() { gps_uart_.on_dre_interrupt(); }
+  void on_gps_rx() { gps_uart_.on_rx_interrupt(); }
   // The board's pending wake-up events (kept in sleep_): for any handler.
   void raise(hal::EventMask events) { sleep_.raise(events); }
 
@@ -88,6 +100,7 @@ class PyCubedBoard {
   void start_i2c_bus();
   void start_log_flash();
   void start_gps_enable();
+  void start_gps_uart();
 
   ResetCauseReader reset_;  // first: RCAUSE and the fault record before anything runs
   ClockResult clocks_;      // second: the clocks every later member depends on
@@ -108,7 +121,8 @@ class PyCubedBoard {
   UhfRadio uhf_;
   app::UhfRadioPins uhf_pins_;
   LogFlash log_flash_;
-  PortGpio gps_enable_;
+  GpsPowerSwitch gps_enable_;
+  GpsUart gps_uart_;
 };
 
 // For interrupt handlers in other files (EIC lines, UART receivers): raises

@@ -24,6 +24,7 @@
 #include "bsp_samd51/regs/nvmctrl.hpp"
 #include "bsp_samd51/regs/osc32kctrl.hpp"
 #include "bsp_samd51/regs/oscctrl.hpp"
+#include "bsp_samd51/regs/sercom.hpp"
 #include "hal/status.hpp"
 
 namespace swarmsat::bsp {
@@ -126,5 +127,12 @@ ClockResult bring_up_clocks(const ClockRegs& r, const PollHook& hook, const Cloc
 // is write-locked, timeout if CHEN never reads back.
 hal::Status connect_channel(regs::Gclk& gclk, uint32_t channel, uint32_t gen, const PollHook& hook,
                             uint32_t limit = ClockLimits{}.sync_polls);
+
+// A SERCOM's two clocks: its bus clock (the instance's bit in MCLK
+// APBxMASK, other bits kept) on, then its core channel (GCLK_SERCOMx_CORE)
+// from generator `gen` as connect_channel does. The core clock's rate is
+// the caller's to know (the generator's), for the baud or bit rate.
+hal::Status connect_sercom(regs::Mclk& mclk, regs::Gclk& gclk, const regs::SercomInstance& sercom, uint32_t gen,
+                           const PollHook& hook, uint32_t limit = ClockLimits{}.sync_polls);
 
 }  // namespace swarmsat::bsp

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "bsp_samd51/drivers/gps_receiver.hpp"
 #include "bsp_samd51/drivers/log_flash.hpp"
 #include "bsp_samd51/drivers/port_gpio.hpp"
 #include "bsp_samd51/drivers/qspi_spi.hpp"
@@ -107,8 +108,11 @@ inline constexpr I2cPins kI2c2Pins{pa(17), pa(16), PortFunction::d};
 // (TXPO 0), PB03 RX = PAD1 (RXPO 1), mux D (v02/v04/v05).
 inline constexpr regs::SercomInstance kGpsSercom = regs::kSercom5;
 inline constexpr UsartPins kGpsPins{pb(2), pb(3), PortFunction::d, 0, 1};
-inline constexpr uint32_t kGpsBaud = 9600;
+inline constexpr uint32_t kGpsBaud = 9600;  // the S1216's default (hardware-facts §4)
 inline constexpr PinId kGpsEnable = pb(1);  // high = GPS powered
+// The GPS UART as the flight board composes it (board.cpp): SERCOM5's
+// vectors SERCOM5_0 (DRE), _2 (RXC), _3 (ERROR) are routed to it.
+inline constexpr GpsUartWiring kGpsWiring{kGpsSercom, kGpsPins, kGpsBaud};
 
 // --- Analog inputs (ADC0).
 // Battery: 316k over 110k, V_bat = V_pin * 426 / 110 with the 3.3 V VDDANA

@@ -104,7 +104,7 @@ bool RtcSleep::arm_wakeup(uint64_t remaining_us, bool& standby) {
       static_cast<int32_t>(compare - armed_compare_) >= -1)
     compare = armed_compare_;
   if (!arm_compare(compare)) return false;
-  standby = cfg_.allow_standby && remaining_us >= cfg_.standby_min_us;
+  standby = cfg_.allow_standby && !standby_held_ && remaining_us >= cfg_.standby_min_us;
   return set_sleep_mode(standby ? regs::pm::kSleepStandby : regs::pm::kSleepIdle);
 }
 

@@ -65,6 +65,12 @@ class RtcSleep final : public hal::Power {
   void on_rtc_interrupt();
 
   void set_allow_standby(bool allow) { cfg_.allow_standby = allow; }
+  // While held, every sleep is IDLE however long: for a peripheral that is
+  // receiving on a clock that stops in standby (the GPS UART while the
+  // receiver is powered, gps_receiver.hpp). Apart from allow_standby, so a
+  // release never allows what the configuration forbids. One holder.
+  void hold_out_of_standby(bool hold) { standby_held_ = hold; }
+  bool standby_held() const { return standby_held_; }
 
   struct Stats {
     uint32_t idle_sleeps = 0;
@@ -102,6 +108,7 @@ class RtcSleep final : public hal::Power {
   std::atomic<hal::EventMask> pending_{0};
   bool running_ = false;
   bool armed_ = false;
+  bool standby_held_ = false;
   uint32_t armed_compare_ = 0;
   uint64_t tick_remainder_ = 0;  // sub-microsecond rest of past standby sleeps, in 1e6/rtc_hz units
   Stats stats_{};

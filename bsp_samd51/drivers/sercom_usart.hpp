@@ -43,8 +43,11 @@ constexpr bool usart_baud_for(uint32_t ref_hz, uint32_t baud_hz, uint16_t& out) 
 
 class SercomUsart final : public hal::Uart {
  public:
-  // 512 B is half a second of 9600 baud: the GPS task may sleep that long.
-  static constexpr size_t kRxCapacity = 512;
+  // 1 KiB is one second of 9600 baud at full line rate (960 B/s): the GPS's
+  // reader (the nav task) drains it once a second, and the receiver's 1 Hz
+  // output (100-300 B in binary, a few hundred in NMEA) leaves room for a
+  // late run.
+  static constexpr size_t kRxCapacity = 1024;
   static constexpr size_t kTxCapacity = 256;  // receiver configuration messages
 
   SercomUsart(regs::Sercom& regs, regs::Port& port, UsartPins pins, uint32_t ref_hz,

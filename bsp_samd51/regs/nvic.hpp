@@ -50,4 +50,21 @@ inline void nvic_enable(Nvic& n, uint32_t irq, uint32_t level) {
   n.ISER[nvic::word(irq)] = nvic::bit(irq);
 }
 
+// Several interrupts at one level, each word's lines in one ICPR and one
+// ISER write (so they are enabled together, and a RAM block in a host test
+// keeps every line's bit). IRQs past the last peripheral are skipped.
+inline void nvic_enable_all(Nvic& n, const uint32_t* irqs, size_t count, uint32_t level) {
+  uint32_t words[8] = {};
+  for (size_t i = 0; i < count; ++i) {
+    if (irqs[i] >= nvic::kPeripheralIrqs) continue;
+    n.IPR[irqs[i]] = nvic::priority_byte(level);
+    words[nvic::word(irqs[i])] |= nvic::bit(irqs[i]);
+  }
+  for (uint32_t w = 0; w < 8; ++w) {
+    if (words[w] == 0) continue;
+    n.ICPR[w] = words[w];
+    n.ISER[w] = words[w];
+  }
+}
+
 }  // namespace swarmsat::bsp::regs

@@ -280,5 +280,25 @@ TEST(ClockInit, ConnectChannelSetsGeneratorAndEnable) {
   EXPECT_EQ(hw.gclk.PCHCTRL[10], 0x80u);
 }
 
+TEST(ClockInit, ConnectSercomSetsItsApbBitOnItsBusAndItsCoreChannel) {
+  ClockHw hw;
+  hw.mclk.APBAMASK = 0x7FF;  // the reset value: other bits are kept
+  hw.mclk.APBBMASK = 0;
+  hw.mclk.APBDMASK = 1u << 7;
+  EXPECT_EQ(connect_sercom(hw.mclk, hw.gclk, regs::kSercom0, kGen48MHz, hw.hook()), hal::Status::ok);
+  EXPECT_EQ(hw.mclk.APBAMASK, 0x7FFu | (1u << 12));
+  EXPECT_EQ(hw.gclk.PCHCTRL[7], 0x41u);  // GEN 1 | CHEN
+  EXPECT_EQ(connect_sercom(hw.mclk, hw.gclk, regs::kSercom2, kGen48MHz, hw.hook()), hal::Status::ok);
+  EXPECT_EQ(hw.mclk.APBBMASK, 1u << 9);
+  EXPECT_EQ(hw.gclk.PCHCTRL[23], 0x41u);
+  EXPECT_EQ(connect_sercom(hw.mclk, hw.gclk, regs::kSercom5, kGen48MHz, hw.hook()), hal::Status::ok);
+  EXPECT_EQ(hw.mclk.APBDMASK, (1u << 7) | (1u << 1));
+  EXPECT_EQ(hw.gclk.PCHCTRL[35], 0x41u);
+  // A locked channel still gets its bus clock (harmless), and says so.
+  hw.gclk.PCHCTRL[34] = 0x80;
+  EXPECT_EQ(connect_sercom(hw.mclk, hw.gclk, regs::kSercom4, kGen48MHz, hw.hook()), hal::Status::not_supported);
+  EXPECT_EQ(hw.mclk.APBDMASK, (1u << 7) | (1u << 1) | (1u << 0));
+}
+
 }  // namespace
 }  // namespace swarmsat::bsp

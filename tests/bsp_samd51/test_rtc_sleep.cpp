@@ -265,6 +265,29 @@ TEST(RtcSleep, StandbyCanBeSwitchedOff) {
   EXPECT_LE(std::abs(w.clock_error_us()), 3);
 }
 
+TEST(RtcSleep, HeldOutOfStandbyLongSleepsAreIdleUntilReleased) {
+  SleepWorld w;
+  ASSERT_EQ(w.sleep.start(), hal::Status::ok);
+  w.sleep.hold_out_of_standby(true);  // the GPS powered: its UART's clock stops in standby
+  w.sleep.sleep_until(w.tb.now_us() + 500000, 0);
+  EXPECT_EQ(w.standby_wfis, 0u);
+  EXPECT_EQ(w.pm.SLEEPCFG, regs::pm::kSleepIdle);
+  EXPECT_EQ(w.sleep.stats().standby_sleeps, 0u);
+  EXPECT_LE(std::abs(w.clock_error_us()), 3);
+
+  w.sleep.hold_out_of_standby(false);
+  w.sleep.sleep_until(w.tb.now_us() + 500000, 0);
+  EXPECT_GE(w.standby_wfis, 1u);
+
+  // A release does not allow what the configuration forbids.
+  w.sleep.set_allow_standby(false);
+  w.sleep.hold_out_of_standby(true);
+  w.sleep.hold_out_of_standby(false);
+  const uint32_t before = w.standby_wfis;
+  w.sleep.sleep_until(w.tb.now_us() + 500000, 0);
+  EXPECT_EQ(w.standby_wfis, before);
+}
+
 TEST(RtcSleep, WithoutAStartedRtcItNeverSleeps) {
   SleepWorld w;  // start() not called
   w.sleep.raise(1u << 2);
