@@ -19,9 +19,10 @@
 //                found it
 //   gps_enable   GpsPowerSwitch: EN_GPS (PB01, high = on), low from boot;
 //                while high the core sleeps in IDLE, never STANDBY
-//   gps_uart     SercomUsart: SERCOM5 (PB02 TX, PB03 RX, mux D) at 9600 8N1
-//                from GCLK1, RX interrupt driven into a 1 KiB ring (overruns
-//                counted), TX into a 256 B ring; wake-up bit kEventGpsRx
+//   gps_uart     GpsUart (a SercomUsart): SERCOM5 (PB02 TX, PB03 RX, mux D)
+//                at 9600 8N1 from GCLK1, RX interrupt driven into a 1 KiB
+//                ring (overruns counted), TX into a 256 B ring; wake-up bit
+//                kEventGpsRx (the host board's); SERCOM5_0/2/3 routed here
 //
 // Constructing it brings the clocks up first (120 MHz), then starts each
 // driver; what failed is in status(), nothing stops the boot.

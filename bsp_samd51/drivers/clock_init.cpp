@@ -226,22 +226,10 @@ hal::Status connect_channel(regs::Gclk& gclk, uint32_t channel, uint32_t gen, co
 
 hal::Status connect_sercom(regs::Mclk& mclk, regs::Gclk& gclk, const regs::SercomInstance& sercom, uint32_t gen,
                            const PollHook& hook, uint32_t limit) {
-  if (sercom.apb_bit >= 32) return hal::Status::invalid_argument;
-  const uint32_t bit = 1u << sercom.apb_bit;
-  switch (sercom.apb) {
-    case regs::ApbBus::a:
-      mclk.APBAMASK = mclk.APBAMASK | bit;
-      break;
-    case regs::ApbBus::b:
-      mclk.APBBMASK = mclk.APBBMASK | bit;
-      break;
-    case regs::ApbBus::c:
-      mclk.APBCMASK = mclk.APBCMASK | bit;
-      break;
-    case regs::ApbBus::d:
-      mclk.APBDMASK = mclk.APBDMASK | bit;
-      break;
-  }
+  volatile uint32_t* const masks[] = {&mclk.APBAMASK, &mclk.APBBMASK, &mclk.APBCMASK, &mclk.APBDMASK};
+  const auto bus = static_cast<uint8_t>(sercom.apb);
+  if (bus >= sizeof(masks) / sizeof(masks[0]) || sercom.apb_bit >= 32) return hal::Status::invalid_argument;
+  *masks[bus] = *masks[bus] | (1u << sercom.apb_bit);
   return connect_channel(gclk, sercom.gclk_core, gen, hook, limit);
 }
 

@@ -8,11 +8,13 @@
 
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 #include "bsp_samd51/drivers/io_hooks.hpp"
 #include "bsp_samd51/drivers/port_gpio.hpp"
 #include "bsp_samd51/regs/mmio.hpp"
 #include "bsp_samd51/regs/port.hpp"
+#include "bsp_samd51/regs/sercom.hpp"
 
 namespace swarmsat::bsp::test {
 
@@ -174,5 +176,37 @@ class PollCounter {
   uint64_t cap_;
   uint64_t polls_ = 0;
 };
+
+// A SERCOM USART's side of a character, for the RXC/ERROR and DRE handlers
+// (SercomUsart::on_rx_interrupt / on_tx_interrupt, or a board's vector body
+// around them), which the test calls as the NVIC would.
+//
+// usart_receive: one received character as the hardware presents it (DATA,
+// STATUS for that character, RXC and, with an error, ERROR), then the
+// handler; afterwards RXC is gone (reading DATA clears it) and STATUS clear.
+template <typename Handler>
+void usart_receive(regs::SercomUsart& r, uint8_t byte, uint16_t status, Handler&& on_rx) {
+  r.DATA = byte;
+  r.STATUS = status;
+  r.INTFLAG = static_cast<uint8_t>(regs::usart::kIntRxc | (status != 0 ? regs::usart::kIntError : 0));
+  on_rx();
+  r.INTFLAG = 0;
+  r.STATUS = 0;
+}
+
+// usart_transmit: DRE set, the handler run until it switches DRE off (at most
+// `limit` times); the characters it wrote to DATA, in order.
+template <typename Handler>
+std::vector<uint8_t> usart_transmit(regs::SercomUsart& r, Handler&& on_dre, int limit = 4096) {
+  std::vector<uint8_t> sent;
+  r.INTENCLR = 0;
+  r.INTFLAG = regs::usart::kIntDre;
+  for (int i = 0; i < limit && r.INTENCLR == 0; ++i) {
+    r.DATA = 0xFFFF;  // no character: the handler left DATA alone
+    on_dre();
+    if (r.DATA != 0xFFFF) sent.push_back(static_cast<uint8_t>(r.DATA));
+  }
+  return sent;
+}
 
 }  // namespace swarmsat::bsp::test

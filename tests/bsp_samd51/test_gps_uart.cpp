@@ -49,27 +49,14 @@ struct GpsRig {
   // One character as the SERCOM presents it, then the vector the NVIC takes
   // for it (SERCOM5_2 for RXC, SERCOM5_3 for ERROR: both the same body).
   void receive(uint8_t byte, uint16_t status = 0) {
-    r().DATA = byte;
-    r().STATUS = status;
-    r().INTFLAG = static_cast<uint8_t>(usart::kIntRxc | (status != 0 ? usart::kIntError : 0));
-    gps.on_rx_interrupt();
-    r().INTFLAG = 0;  // reading DATA cleared RXC
-    r().STATUS = 0;
+    test::usart_receive(r(), byte, status, [this] { gps.on_rx_interrupt(); });
   }
   void receive(const frames::GpsBytes& bytes) {
     for (const uint8_t b : bytes) receive(b);
   }
   // SERCOM5_0 (DRE) until the handler switches DRE off; what it sent.
   frames::GpsBytes transmit() {
-    frames::GpsBytes sent;
-    r().INTENCLR = 0;
-    r().INTFLAG = usart::kIntDre;
-    for (int i = 0; i < 4096 && r().INTENCLR == 0; ++i) {
-      r().DATA = 0xFFFF;
-      gps.on_dre_interrupt();
-      if (r().DATA != 0xFFFF) sent.push_back(static_cast<uint8_t>(r().DATA));
-    }
-    return sent;
+    return test::usart_transmit(r(), [this] { gps.on_dre_interrupt(); });
   }
 
   RegBlock<regs::Sercom> sercom_block;

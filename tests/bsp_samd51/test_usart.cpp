@@ -32,23 +32,12 @@ struct Rig {
   regs::SercomUsart& r() { return sercom.get().usart; }
   // One received character as the hardware presents it.
   void receive(uint8_t byte, uint16_t status = 0) {
-    r().DATA = byte;
-    r().STATUS = status;
-    r().INTFLAG = static_cast<uint8_t>(usart::kIntRxc | (status != 0 ? usart::kIntError : 0));
-    uart.on_rx_interrupt();
-    r().INTFLAG = 0;  // reading DATA cleared RXC; the handler cleared ERROR
-    r().STATUS = 0;
+    test::usart_receive(r(), byte, status, [this] { uart.on_rx_interrupt(); });
   }
   // Runs the DRE handler until it disables itself; returns what it sent.
   std::string drain() {
-    std::string sent;
-    r().INTFLAG = usart::kIntDre;
-    for (int i = 0; i < 1000 && r().INTENCLR == 0; ++i) {
-      r().DATA = 0xFFFF;
-      uart.on_tx_interrupt();
-      if (r().DATA != 0xFFFF) sent.push_back(static_cast<char>(r().DATA));
-    }
-    return sent;
+    const std::vector<uint8_t> sent = test::usart_transmit(r(), [this] { uart.on_tx_interrupt(); });
+    return std::string(sent.begin(), sent.end());
   }
 };
 
