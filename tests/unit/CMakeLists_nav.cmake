@@ -8,3 +8,5 @@ swarmsat_unit_test(test_gps_model LIBS swarmsat_sim)
 swarmsat_unit_test(test_nav_truth LIBS swarmsat_firmware swarmsat_sim)
 # The nav task with the GPS model's byte stream (issue 6 item 5).
 swarmsat_unit_test(test_nav_task LIBS swarmsat_firmware swarmsat_sim)
+# The SX1280 range calibration (issue 7 item 5).
+swarmsat_unit_test(test_range_calibration LIBS swarmsat_firmware)
