@@ -128,6 +128,17 @@ void OrbitEkf<T>::correct(int i, double dx) {
   }
 }
 
+// The innovation gate: y^2 <= gate^2 S.
+template <class T>
+bool OrbitEkf<T>::gate(T y, T s) {
+  const T g = static_cast<T>(cfg_.gate_sigma);
+  if (!(s > 0) || y * y > g * g * s) {
+    ++stats_.rejected;
+    return false;
+  }
+  return true;
+}
+
 // One scalar measurement. `y` is its innovation against the state before
 // this fix, in T (formed in double: two absolute quantities); dx holds the
 // corrections of the fix's earlier scalars, applied to the double state
@@ -136,16 +147,20 @@ template <class T>
 bool OrbitEkf<T>::scalar_update(int i, T y0, T variance, T* dx) {
   const T y = y0 - dx[i];
   const T s = P_[i][i] + variance;
-  const T gate = static_cast<T>(cfg_.gate_sigma);
-  if (!(s > 0) || y * y > gate * gate * s) {
-    ++stats_.rejected;
-    return false;
-  }
+  if (!gate(y, s)) return false;
   T c[kN];
   for (int j = 0; j < kN; ++j) c[j] = P_[j][i];
   const T inv_s = static_cast<T>(1) / s;
   const T gain = y * inv_s;
   for (int j = 0; j < kN; ++j) dx[j] += c[j] * gain;
+  rank_one_downdate(c, inv_s);
+  return true;
+}
+
+// P <- P - c c^T / s, computed on the upper triangle and mirrored; the
+// diagonal kept positive.
+template <class T>
+void OrbitEkf<T>::rank_one_downdate(const T* c, T inv_s) {
   for (int j = 0; j < kN; ++j) {
     const T kj = c[j] * inv_s;
     for (int l = j; l < kN; ++l) {
@@ -161,7 +176,6 @@ bool OrbitEkf<T>::scalar_update(int i, T y0, T variance, T* dx) {
       ++stats_.clamped;
     }
   ++stats_.updates;
-  return true;
 }
 
 template <class T>
@@ -181,6 +195,31 @@ int OrbitEkf<T>::update(const Vec3& r, const Vec3* v) {
     ++stats_.clamped;
   }
   return n;
+}
+
+template <class T>
+bool OrbitEkf<T>::update_range(const Vec3& peer_r, double range_m, double variance_m2) {
+  if (!init_) return false;
+  const Vec3 d = r_ - peer_r;  // in double: two absolute positions
+  const double rho = norm(d);
+  if (!(rho > 1.0) || !(variance_m2 > 0)) {
+    ++stats_.rejected;
+    return false;
+  }
+  const T u[3] = {static_cast<T>(d.x / rho), static_cast<T>(d.y / rho), static_cast<T>(d.z / rho)};
+  T c[kN];
+  for (int j = 0; j < kN; ++j) c[j] = P_[j][0] * u[0] + P_[j][1] * u[1] + P_[j][2] * u[2];
+  const T s = c[0] * u[0] + c[1] * u[1] + c[2] * u[2] + static_cast<T>(variance_m2);
+  const T y = static_cast<T>(range_m - rho);
+  if (!gate(y, s)) return false;
+  const T inv_s = static_cast<T>(1) / s;
+  for (int j = 0; j < kN; ++j) correct(j, static_cast<double>(c[j] * y * inv_s));
+  rank_one_downdate(c, inv_s);
+  if (p_.drag_b < 0) {
+    p_.drag_b = 0;
+    ++stats_.clamped;
+  }
+  return true;
 }
 
 template class OrbitEkf<float>;

@@ -78,6 +78,14 @@ class OrbitEkf {
   // v is not null. Returns the number of scalar measurements applied.
   int update(const Vec3& r, const Vec3* v);
 
+  // One range to a teammate at the filter's time (issue 7 item 7): the
+  // teammate's inertial position (its shared state, propagated here), the
+  // calibrated range, and the measurement's variance: the range's own plus
+  // the teammate's position variance along the line of sight. A scalar
+  // update with H = u^T on position (u the unit vector from the teammate);
+  // gated like a fix. False if gated out or degenerate.
+  bool update_range(const Vec3& peer_r, double range_m, double variance_m2);
+
   double time_s() const { return t_; }
   const Vec3& position() const { return r_; }
   const Vec3& velocity() const { return v_; }
@@ -90,6 +98,8 @@ class OrbitEkf {
   void step(double dt, const ForceEnv& env);
   void propagate_covariance(double dt, const V3<T>& r, const Perturbation<T>& a);
   bool scalar_update(int i, T y0, T variance, T* dx);
+  bool gate(T y, T s);
+  void rank_one_downdate(const T* c, T inv_s);
   double state(int i) const;
   void correct(int i, double dx);
 

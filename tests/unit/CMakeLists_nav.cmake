@@ -10,3 +10,5 @@ swarmsat_unit_test(test_nav_truth LIBS swarmsat_firmware swarmsat_sim)
 swarmsat_unit_test(test_nav_task LIBS swarmsat_firmware swarmsat_sim)
 # The SX1280 range calibration (issue 7 item 5).
 swarmsat_unit_test(test_range_calibration LIBS swarmsat_firmware)
+# Relative navigation from ranges to teammates (issue 7 item 7).
+swarmsat_unit_test(test_range_nav LIBS swarmsat_firmware)
