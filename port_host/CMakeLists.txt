@@ -15,6 +15,7 @@ add_library(swarmsat_sim STATIC
   sim/devices/storage_device.cpp
   sim/devices/spi_nor_model.cpp
   sim/devices/sx1276_model.cpp
+  sim/devices/sx1280_model.cpp
   sim/devices/dosimeter_model.cpp
   sim/devices/gps_receiver_model.cpp
   sim/devices/i2c_bus_model.cpp

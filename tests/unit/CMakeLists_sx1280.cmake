@@ -1,0 +1,6 @@
+# Unit tests of the SX1280 S-band radio (issue 7, items 1 and 2): the
+# simulator's SPI-command model on its own, and the real SX1280 driver
+# against two model instances. Included from tests/unit/CMakeLists.txt after
+# swarmsat_unit_test() is defined.
+swarmsat_unit_test(test_sx1280_model LIBS swarmsat_sim)
+swarmsat_unit_test(test_sx1280_driver LIBS swarmsat_firmware swarmsat_sim)
