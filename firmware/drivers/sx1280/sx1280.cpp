@@ -1,5 +1,8 @@
 #include "firmware/drivers/sx1280/sx1280.hpp"
 
+#include <algorithm>
+#include <iterator>
+
 #include "firmware/drivers/sx1280/sx1280_regs.hpp"
 
 namespace swarmsat::drivers {
@@ -141,8 +144,7 @@ Status Sx1280::set_calibration_override(uint8_t sf, Sx1280Bandwidth bw, uint16_t
 }
 
 void Sx1280::clear_calibration_overrides() {
-  for (auto& row : overrides_)
-    for (uint16_t& v : row) v = 0;
+  for (auto& row : overrides_) std::fill(std::begin(row), std::end(row), uint16_t{0});
 }
 
 uint16_t Sx1280::calibration(uint8_t sf, Sx1280Bandwidth bw) const {
@@ -644,8 +646,10 @@ Status Sx1280::start_ranging(const Sx1280RangingConfig& rc, bool master, uint32_
     if (s == Status::ok) s = command1(reg::kSetRangingRole, reg::kRoleSlave);
     if (s == Status::ok) s = set_timeout_cmd(reg::kSetRx, timeout_us, false);
   }
-  uint8_t probe[1] = {reg::kGetStatus};  // reports the last command's status
-  if (s == Status::ok) s = transact(probe, probe, 1);
+  if (s == Status::ok) {
+    uint8_t probe[1] = {reg::kGetStatus};  // reports the last command's status
+    s = transact(probe, probe, 1);
+  }
   if (s == Status::ok && counters_.command_errors != errors) {
     ++counters_.mode_errors;
     s = Status::io_error;
@@ -653,7 +657,7 @@ Status Sx1280::start_ranging(const Sx1280RangingConfig& rc, bool master, uint32_
   if (s != Status::ok) return fail_ranging(s);
   const uint32_t leg = time_on_air_us(rc.spreading_factor, rc.bandwidth, rc.coding_rate, rc.preamble_symbols,
                                       true, kRangingLegBound);
-  deadline_us_ = clock_.now_us() + timeout_us + 2u * leg + rc.margin_us;
+  deadline_us_ = clock_.now_us() + timeout_us + 2 * uint64_t{leg} + rc.margin_us;
   rcfg_ = rc;
   state_ = master ? Sx1280State::ranging_master : Sx1280State::ranging_slave;
   ++counters_.ranging_started;
