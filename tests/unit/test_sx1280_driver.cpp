@@ -22,6 +22,7 @@
 #include "hal/spi.hpp"
 #include "port_host/sim/devices/sx1280_model.hpp"
 #include "support/fake_hal.hpp"
+#include "support/sx1276_bench.hpp"  // WaitLog
 
 namespace {
 
@@ -33,6 +34,7 @@ using swarmsat::drivers::Sx1280RangingConfig;
 using swarmsat::drivers::Sx1280State;
 using swarmsat::sim::Sx1280Model;
 using swarmsat::test::FakeClock;
+using swarmsat::test::WaitLog;
 namespace reg = swarmsat::drivers::sx1280_reg;
 
 constexpr hal::EventMask kDio1Event = 1u << 4;
@@ -129,15 +131,6 @@ class World {
     }
   }
   std::vector<Ev> pending_;
-};
-
-struct WaitLog {
-  struct Wait {
-    uint64_t at_us;
-    uint32_t timeout_us;
-    Status result;
-  };
-  std::vector<Wait> waits;
 };
 
 class ModelSpi final : public hal::SpiDevice {

@@ -297,24 +297,30 @@ Status Sx1280::set_timeout_cmd(uint8_t op, uint32_t timeout_us, bool continuous)
   return command(op, p, 3);
 }
 
+// SetPacketParams (LoRa / ranging): preamble, explicit header, payload
+// length, CRC, IQ.
+Status Sx1280::packet_params(uint16_t preamble, uint8_t payload, bool crc, bool invert_iq) {
+  uint8_t pre = 0;
+  (void)encode_preamble(preamble, pre);  // validated by the caller
+  const uint8_t p[7] = {pre,
+                        reg::kHeaderExplicit,
+                        payload,
+                        static_cast<uint8_t>(crc ? reg::kCrcOn : 0),
+                        static_cast<uint8_t>(invert_iq ? reg::kIqInverted : reg::kIqStandard),
+                        0,
+                        0};
+  return command(reg::kSetPacketParams, p, 7);
+}
+
 // Packet type, carrier, buffer bases, modulation (+ the 0x0925 tweak),
 // packet parameters and TX power, from STDBY_RC. Stops at the first error.
 Status Sx1280::modem(uint8_t type, uint8_t sf, Sx1280Bandwidth bw, uint8_t cr, uint16_t preamble,
                      uint8_t payload, bool crc, bool invert_iq, uint32_t freq, int8_t power) {
-  uint8_t pre = 0;
-  (void)encode_preamble(preamble, pre);  // validated by the caller
   const uint32_t rf = rf_from_hz(freq);
   const uint8_t rf_p[3] = {static_cast<uint8_t>(rf >> 16), static_cast<uint8_t>(rf >> 8),
                            static_cast<uint8_t>(rf)};
   const uint8_t base_p[2] = {0x00, 0x00};
   const uint8_t mod_p[3] = {static_cast<uint8_t>(sf << 4), static_cast<uint8_t>(bw), cr};
-  const uint8_t pkt_p[7] = {pre,
-                            reg::kHeaderExplicit,
-                            payload,
-                            static_cast<uint8_t>(crc ? reg::kCrcOn : 0),
-                            static_cast<uint8_t>(invert_iq ? reg::kIqInverted : reg::kIqStandard),
-                            0,
-                            0};
   const uint8_t tx_p[2] = {static_cast<uint8_t>(power + 18), cfg_.ramp_code};
   Status s = command1(reg::kSetStandby, reg::kStandbyRc);
   if (s == Status::ok) s = command1(reg::kSetPacketType, type);
@@ -322,7 +328,7 @@ Status Sx1280::modem(uint8_t type, uint8_t sf, Sx1280Bandwidth bw, uint8_t cr, u
   if (s == Status::ok) s = command(reg::kSetBufferBaseAddress, base_p, 2);
   if (s == Status::ok) s = command(reg::kSetModulationParams, mod_p, 3);
   if (s == Status::ok) s = write_reg(reg::kRegSfTweak, reg::sf_tweak(sf));
-  if (s == Status::ok) s = command(reg::kSetPacketParams, pkt_p, 7);
+  if (s == Status::ok) s = packet_params(preamble, payload, crc, invert_iq);
   if (s == Status::ok) s = command(reg::kSetTxParams, tx_p, 2);
   return s;
 }
@@ -424,8 +430,7 @@ Status Sx1280::sleep() {
 
 Result<uint32_t> Sx1280::start_tx(const uint8_t* data, size_t len) {
   if (!ready()) return Status::no_device;
-  if (state_ == Sx1280State::tx || state_ == Sx1280State::ranging_master ||
-      state_ == Sx1280State::ranging_slave) {
+  if (in_flight()) {
     ++counters_.tx_busy;
     return Status::busy;
   }
@@ -433,15 +438,6 @@ Result<uint32_t> Sx1280::start_tx(const uint8_t* data, size_t len) {
     ++counters_.bad_length;
     return Status::invalid_argument;
   }
-  uint8_t pre = 0;
-  (void)encode_preamble(cfg_.preamble_symbols, pre);
-  const uint8_t pkt_p[7] = {pre,
-                            reg::kHeaderExplicit,
-                            static_cast<uint8_t>(len),
-                            static_cast<uint8_t>(cfg_.crc ? reg::kCrcOn : 0),
-                            static_cast<uint8_t>(cfg_.invert_iq ? reg::kIqInverted : reg::kIqStandard),
-                            0,
-                            0};
   Status s = command1(reg::kSetStandby, reg::kStandbyRc);  // also ends a reception
   state_ = Sx1280State::standby;
   if (s == Status::ok) {
@@ -450,7 +446,8 @@ Result<uint32_t> Sx1280::start_tx(const uint8_t* data, size_t len) {
     for (size_t i = 0; i < len; ++i) buf_[2 + i] = data[i];
     s = transact(buf_, buf_, len + 2);
   }
-  if (s == Status::ok) s = command(reg::kSetPacketParams, pkt_p, 7);
+  if (s == Status::ok)
+    s = packet_params(cfg_.preamble_symbols, static_cast<uint8_t>(len), cfg_.crc, cfg_.invert_iq);
   if (s == Status::ok)
     s = set_irq(reg::kIrqTxDone | reg::kIrqRxTxTimeout, reg::kIrqTxDone | reg::kIrqRxTxTimeout);
   if (s == Status::ok) s = clear_irq();
@@ -496,25 +493,15 @@ Status Sx1280::finish_tx() {
 
 Status Sx1280::start_rx(uint32_t timeout_us) {
   if (!ready()) return Status::no_device;
-  if (state_ == Sx1280State::tx || state_ == Sx1280State::ranging_master ||
-      state_ == Sx1280State::ranging_slave) {
+  if (in_flight()) {
     ++counters_.tx_busy;
     return Status::busy;
   }
-  uint8_t pre = 0;
-  (void)encode_preamble(cfg_.preamble_symbols, pre);
-  const uint8_t pkt_p[7] = {pre,
-                            reg::kHeaderExplicit,
-                            255,
-                            static_cast<uint8_t>(cfg_.crc ? reg::kCrcOn : 0),
-                            static_cast<uint8_t>(cfg_.invert_iq ? reg::kIqInverted : reg::kIqStandard),
-                            0,
-                            0};
   constexpr uint16_t kMask = reg::kIrqRxDone | reg::kIrqCrcError | reg::kIrqHeaderValid |
                              reg::kIrqHeaderError | reg::kIrqRxTxTimeout;
   Status s = command1(reg::kSetStandby, reg::kStandbyRc);
   state_ = Sx1280State::standby;
-  if (s == Status::ok) s = command(reg::kSetPacketParams, pkt_p, 7);
+  if (s == Status::ok) s = packet_params(cfg_.preamble_symbols, 255, cfg_.crc, cfg_.invert_iq);
   if (s == Status::ok) s = set_irq(kMask, reg::kIrqRxDone | reg::kIrqRxTxTimeout);
   if (s == Status::ok) s = clear_irq();
   if (s == Status::ok) s = set_timeout_cmd(reg::kSetRx, timeout_us, timeout_us == 0);
@@ -605,8 +592,7 @@ Status Sx1280::start_ranging_slave(const Sx1280RangingConfig& rc, uint32_t timeo
 
 Status Sx1280::start_ranging(const Sx1280RangingConfig& rc, bool master, uint32_t timeout_us) {
   if (!ready()) return Status::no_device;
-  if (state_ == Sx1280State::tx || state_ == Sx1280State::ranging_master ||
-      state_ == Sx1280State::ranging_slave) {
+  if (in_flight()) {
     ++counters_.tx_busy;
     return Status::busy;
   }

@@ -256,7 +256,12 @@ class Sx1280 {
   Status set_timeout_cmd(uint8_t op, uint32_t timeout_us, bool continuous);
   Status modem(uint8_t type, uint8_t sf, Sx1280Bandwidth bw, uint8_t cr, uint16_t preamble, uint8_t payload,
                bool crc, bool invert_iq, uint32_t freq, int8_t power);
+  Status packet_params(uint16_t preamble, uint8_t payload, bool crc, bool invert_iq);
   Status start_ranging(const Sx1280RangingConfig& rc, bool master, uint32_t timeout_us);
+  bool in_flight() const {
+    return state_ == Sx1280State::tx || state_ == Sx1280State::ranging_master ||
+           state_ == Sx1280State::ranging_slave;
+  }
   Status restore();
   Status fail_ranging(Status s);
   bool ready(bool count = true);
