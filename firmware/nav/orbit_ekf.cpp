@@ -24,27 +24,41 @@ void OrbitEkf<T>::initialise(double t_s, const Vec3& r, const Vec3& v, bool has_
 }
 
 template <class T>
-void OrbitEkf<T>::step(double dt, const ForceEnv& env) {
+RkStep<T> rk4_state_step(Vec3& r, Vec3& v, double dt, const ForceParams& p, const ForceEnv& env,
+                         const ForceTerms& terms) {
   // Classical RK4 (the digest's §9.11: weights 1/6, 1/3, 1/3, 1/6) on
   // (r, v): the stage accelerations in T (central gravity at each stage, the
   // perturbations once per step), the state's sums in double:
   //   r1 = r + dt v + dt^2/6 (a1 + a2 + a3),  v1 = v + dt/6 (a1 + 2 a2 + 2 a3 + a4).
   using V = V3<T>;
-  const V r0 = r_.template as<T>(), v0 = v_.template as<T>();
-  const Perturbation<T> pert = perturbations<T>(r0, v0, p_, env, cfg_.terms);
-  const bool j2 = cfg_.terms.j2;
+  RkStep<T> out{r.template as<T>(), {}};
+  const V r0 = out.r0, v0 = v.template as<T>();
+  out.pert = perturbations<T>(r0, v0, p, env, terms);
+  const V& pt = out.pert.total;
+  const bool j2 = terms.j2;
   const T h = static_cast<T>(dt), h2 = h / 2;
-  const V a1 = central_gravity<T>(r0, j2) + pert.total;
+  const V a1 = central_gravity<T>(r0, j2) + pt;
   const V v2 = v0 + a1 * h2;
-  const V a2 = central_gravity<T>(r0 + v0 * h2, j2) + pert.total;
+  const V a2 = central_gravity<T>(r0 + v0 * h2, j2) + pt;
   const V v3 = v0 + a2 * h2;
-  const V a3 = central_gravity<T>(r0 + v2 * h2, j2) + pert.total;
-  const V a4 = central_gravity<T>(r0 + v3 * h, j2) + pert.total;
-  propagate_covariance(dt, r0, pert);
+  const V a3 = central_gravity<T>(r0 + v2 * h2, j2) + pt;
+  const V a4 = central_gravity<T>(r0 + v3 * h, j2) + pt;
   const Vec3 sr = (a1 + a2 + a3).template as<double>();
   const Vec3 sv = (a1 + (a2 + a3) * T{2} + a4).template as<double>();
-  r_ += v_ * dt + sr * (dt * dt / 6);
-  v_ += sv * (dt / 6);
+  r += v * dt + sr * (dt * dt / 6);
+  v += sv * (dt / 6);
+  return out;
+}
+
+template RkStep<float> rk4_state_step<float>(Vec3&, Vec3&, double, const ForceParams&, const ForceEnv&,
+                                             const ForceTerms&);
+template RkStep<double> rk4_state_step<double>(Vec3&, Vec3&, double, const ForceParams&, const ForceEnv&,
+                                               const ForceTerms&);
+
+template <class T>
+void OrbitEkf<T>::step(double dt, const ForceEnv& env) {
+  const RkStep<T> s = rk4_state_step<T>(r_, v_, dt, p_, env, cfg_.terms);
+  propagate_covariance(dt, s.r0, s.pert);
   t_ += dt;
   ++stats_.steps;
 }

@@ -58,6 +58,22 @@ struct EkfStats {
   uint32_t clamped = 0;     // covariance diagonal or parameter clamped
 };
 
+// One RK4 step of the state alone (r, v in double, stage accelerations in
+// T): the filter's propagation, and the direct propagation of a shared state
+// (firmware/nav/team_knowledge). Returns what the covariance step needs.
+template <class T>
+struct RkStep {
+  V3<T> r0;              // the position the step started from, in T
+  Perturbation<T> pert;  // the perturbations, evaluated once for the step
+};
+template <class T>
+RkStep<T> rk4_state_step(Vec3& r, Vec3& v, double dt, const ForceParams& p, const ForceEnv& env,
+                         const ForceTerms& terms);
+extern template RkStep<float> rk4_state_step<float>(Vec3&, Vec3&, double, const ForceParams&, const ForceEnv&,
+                                                    const ForceTerms&);
+extern template RkStep<double> rk4_state_step<double>(Vec3&, Vec3&, double, const ForceParams&, const ForceEnv&,
+                                                      const ForceTerms&);
+
 template <class T>
 class OrbitEkf {
  public:
