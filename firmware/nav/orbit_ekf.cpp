@@ -45,8 +45,11 @@ RkStep<T> rk4_state_step(Vec3& r, Vec3& v, double dt, const ForceParams& p, cons
   const V a4 = central_gravity<T>(r0 + v3 * h, j2) + pt;
   const Vec3 sr = (a1 + a2 + a3).template as<double>();
   const Vec3 sv = (a1 + (a2 + a3) * T{2} + a4).template as<double>();
-  r += v * dt + sr * (dt * dt / 6);
-  v += sv * (dt / 6);
+  // Multiplications by 1/6, not divisions: a double division is ~580
+  // soft-float instructions on the M4F.
+  constexpr double kSixth = 1.0 / 6.0;
+  r += v * dt + sr * (dt * dt * kSixth);
+  v += sv * (dt * kSixth);
   return out;
 }
 
@@ -88,17 +91,21 @@ void OrbitEkf<T>::propagate_covariance(double dt, const V3<T>& r, const Perturba
   }
   phi[6][6] = 1;
   phi[7][7] = 1;
-  // M = Phi P, then P = M Phi^T (upper triangle, mirrored) + Q dt.
+  // M = Phi P, then P = M Phi^T (upper triangle, mirrored) + Q dt. The
+  // inner loops unrolled: rolled, each multiply-add costs 5-6 instructions
+  // of loop overhead on the M4F (bench/README.md's profile).
   T m[kN][kN];
   for (int i = 0; i < kN; ++i)
     for (int j = 0; j < kN; ++j) {
       T s = 0;
+#pragma GCC unroll 8
       for (int l = 0; l < kN; ++l) s += phi[i][l] * P_[l][j];
       m[i][j] = s;
     }
   for (int i = 0; i < kN; ++i)
     for (int j = i; j < kN; ++j) {
       T s = 0;
+#pragma GCC unroll 8
       for (int l = 0; l < kN; ++l) s += m[i][l] * phi[j][l];
       P_[i][j] = s;
       P_[j][i] = s;
@@ -175,8 +182,11 @@ bool OrbitEkf<T>::scalar_update(int i, T y0, T variance, T* dx) {
 // diagonal kept positive.
 template <class T>
 void OrbitEkf<T>::rank_one_downdate(const T* c, T inv_s) {
+  // Both loops unrolled (the triangle's bounds are then constants).
+#pragma GCC unroll 8
   for (int j = 0; j < kN; ++j) {
     const T kj = c[j] * inv_s;
+#pragma GCC unroll 8
     for (int l = j; l < kN; ++l) {
       const T v = P_[j][l] - kj * c[l];
       P_[j][l] = v;
