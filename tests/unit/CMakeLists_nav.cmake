@@ -12,3 +12,5 @@ swarmsat_unit_test(test_nav_task LIBS swarmsat_firmware swarmsat_sim)
 swarmsat_unit_test(test_range_calibration LIBS swarmsat_firmware)
 # Relative navigation from ranges to teammates (issue 7 item 7).
 swarmsat_unit_test(test_range_nav LIBS swarmsat_firmware)
+# Team knowledge: the state-sharing rule (issue 7 item 6), against the high-fidelity truth.
+swarmsat_unit_test(test_team_knowledge LIBS swarmsat_firmware swarmsat_sim)
