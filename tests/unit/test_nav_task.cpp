@@ -20,6 +20,7 @@
 #include "firmware/tasks/nav_task.hpp"
 #include "port_host/sim/devices/gps_receiver_model.hpp"
 #include "support/fake_hal.hpp"
+#include "support/same_model_truth.hpp"
 
 namespace {
 
@@ -60,16 +61,10 @@ struct Truth {
     Vec3 rr{kA, 0, 0}, vv{0, vc * std::cos(inc), vc * std::sin(inc)};
     const ForceEnv env{sun_position(kJd0), moon_position(kJd0)};
     const ForceParams p{0.015, 6.5e-8};
-    auto acc = [&](const Vec3& a, const Vec3& b) { return acceleration(a, b, p, env).total; };
     for (int s = 0; s <= seconds; ++s) {
       r.push_back(rr);
       v.push_back(vv);
-      const Vec3 k1r = vv, k1v = acc(rr, vv);
-      const Vec3 k2r = vv + k1v * 0.5, k2v = acc(rr + k1r * 0.5, vv + k1v * 0.5);
-      const Vec3 k3r = vv + k2v * 0.5, k3v = acc(rr + k2r * 0.5, vv + k2v * 0.5);
-      const Vec3 k4r = vv + k3v, k4v = acc(rr + k3r, vv + k3v);
-      rr += (k1r + k2r * 2.0 + k3r * 2.0 + k4r) * (1.0 / 6);
-      vv += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (1.0 / 6);
+      swarmsat::test::same_model_rk4_step(rr, vv, p, env);
     }
   }
   sim::GpsTruth at(uint64_t t_us) const {
@@ -171,30 +166,17 @@ TEST(NavTask, CatchesUpAfterAGapInBoundedStretches) {
 }
 
 TEST(NavTask, ConfiguresBinaryFeedsTheFilterAndLogsItsEstimate) {
-  swarmsat::test::FakeUart gps_uart, console_uart;
-  swarmsat::app::Console console(console_uart);
-  Modes modes;
-  Sink sink;
-  swarmsat::tasks::NavTask nav(gps_uart, modes, console, "sat", 60);
-  nav.set_sink(&sink);
   sim::GpsReceiverConfig cfg;
   cfg.ttff_s = 5;
-  const Truth truth;
-  sim::GpsReceiverModel rx(cfg, [&](uint64_t t) { return truth.at(t); }, [&](uint64_t, const std::vector<uint8_t>& b) {
-    gps_uart.rx.append(reinterpret_cast<const char*>(b.data()), b.size());
-  });
-  rx.set_power(0, true);
-  size_t written = 0;
-  for (uint64_t s = 1; s <= 600; ++s) {
-    const uint64_t t = s * 1000000;
-    rx.advance_to(t);
-    nav.run({t, swarmsat::core::Wake::periodic, 0});
-    // What the task wrote to the receiver reaches it.
-    if (gps_uart.text.size() > written) {
-      rx.receive(t, reinterpret_cast<const uint8_t*>(gps_uart.text.data()) + written, gps_uart.text.size() - written);
-      written = gps_uart.text.size();
-    }
-  }
+  Bench b(cfg, 700);
+  Sink sink;
+  b.nav.set_sink(&sink);
+  b.run_to(600);  // what the task writes to the receiver reaches it
+  auto& nav = b.nav;
+  auto& rx = b.rx;
+  auto& modes = b.modes;
+  const Truth& truth = b.truth;
+  auto& console_uart = b.console_uart;
   EXPECT_TRUE(rx.binary_output());  // the 0x09 command was sent and taken
   EXPECT_GE(nav.stats().config_attempts, 1u);
   EXPECT_GT(nav.stats().fixes_used, 580u);

@@ -17,6 +17,7 @@
 #include "firmware/nav/orbit_ekf.hpp"
 #include "firmware/nav/solar_system.hpp"
 #include "firmware/nav/time_frames.hpp"
+#include "support/same_model_truth.hpp"
 
 namespace {
 
@@ -117,17 +118,11 @@ Truth make_truth(double seconds, const ForceParams& p) {
   Truth t;
   Vec3 r = sso_position(), v = sso_velocity();
   ForceEnv env = env_at(0);
-  auto acc = [&](const Vec3& rr, const Vec3& vv) { return acceleration(rr, vv, p, env).total; };
   for (int s = 0; s <= static_cast<int>(seconds); ++s) {
     if (s % 60 == 0) env = env_at(s);
     t.r.push_back(r);
     t.v.push_back(v);
-    const Vec3 k1r = v, k1v = acc(r, v);
-    const Vec3 k2r = v + k1v * 0.5, k2v = acc(r + k1r * 0.5, v + k1v * 0.5);
-    const Vec3 k3r = v + k2v * 0.5, k3v = acc(r + k2r * 0.5, v + k2v * 0.5);
-    const Vec3 k4r = v + k3v, k4v = acc(r + k3r, v + k3v);
-    r += (k1r + k2r * 2.0 + k3r * 2.0 + k4r) * (1.0 / 6);
-    v += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (1.0 / 6);
+    swarmsat::test::same_model_rk4_step(r, v, p, env);
   }
   return t;
 }

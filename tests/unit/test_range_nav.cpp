@@ -13,6 +13,7 @@
 #include "firmware/nav/force_model.hpp"
 #include "firmware/nav/orbit_ekf.hpp"
 #include "firmware/nav/solar_system.hpp"
+#include "support/same_model_truth.hpp"
 
 namespace {
 
@@ -37,17 +38,11 @@ Track fly(double u0_deg, double raan_deg, int seconds) {
   Vec3 rr = p * kA, vv = q * vc;
   const ForceEnv env{sun_position(kJd0), moon_position(kJd0)};
   const ForceParams par{0.01, 5e-8};
-  auto acc = [&](const Vec3& a, const Vec3& b) { return acceleration(a, b, par, env).total; };
   Track t;
   for (int s = 0; s <= seconds; ++s) {
     t.r.push_back(rr);
     t.v.push_back(vv);
-    const Vec3 k1r = vv, k1v = acc(rr, vv);
-    const Vec3 k2r = vv + k1v * 0.5, k2v = acc(rr + k1r * 0.5, vv + k1v * 0.5);
-    const Vec3 k3r = vv + k2v * 0.5, k3v = acc(rr + k2r * 0.5, vv + k2v * 0.5);
-    const Vec3 k4r = vv + k3v, k4v = acc(rr + k3r, vv + k3v);
-    rr += (k1r + k2r * 2.0 + k3r * 2.0 + k4r) * (1.0 / 6);
-    vv += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (1.0 / 6);
+    swarmsat::test::same_model_rk4_step(rr, vv, par, env);
   }
   return t;
 }
