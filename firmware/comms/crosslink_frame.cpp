@@ -144,9 +144,12 @@ bool to_fixed(double x, double unit, double lo, double hi, int64_t& out) {
 }
 
 // A sigma in steps of `unit`, rounded up, at least 1, saturating at 0xFFFF.
+// "Up" past a whole number of steps by more than rounding (1e-12 of it), so
+// that a decoded sigma quantises back to the same code.
 bool sigma_code(double sigma, double unit, uint16_t& out) {
   if (!(sigma >= 0) || !std::isfinite(sigma)) return false;
-  const double q = std::ceil(sigma / unit);
+  const double steps = sigma / unit;
+  const double q = std::ceil(steps - steps * 1e-12);
   out = q < 1 ? 1 : q >= 65535 ? 0xFFFF : static_cast<uint16_t>(q);
   return true;
 }

@@ -69,6 +69,14 @@ swarmsat_fuzz_freestanding(fz_commands
   ${SWARMSAT_ROOT}/firmware/app/two_copy_region.cpp
   ${SWARMSAT_ROOT}/firmware/app/modes.cpp)
 
+# The crosslink frames, their replay window and the tag helper, with their
+# own HMAC objects (not fz_commands', so the target stands alone).
+swarmsat_fuzz_freestanding(fz_crosslink
+  ${SWARMSAT_ROOT}/firmware/comms/crosslink_frame.cpp
+  ${SWARMSAT_ROOT}/firmware/comms/frame_tag.cpp
+  ${SWARMSAT_ROOT}/firmware/core/hmac.cpp
+  ${SWARMSAT_ROOT}/firmware/core/sha256.cpp)
+
 # The simulator's scenario reader: host code, with exceptions.
 add_library(fz_scenario OBJECT ${SWARMSAT_ROOT}/port_host/sim/scenario.cpp)
 target_link_libraries(fz_scenario PUBLIC nlohmann_json::nlohmann_json)
@@ -104,6 +112,7 @@ swarmsat_fuzz_target(scenario fz_scenario)
 swarmsat_fuzz_target(command_parser fz_commands)
 swarmsat_fuzz_target(ground_decode fz_ground fz_commands fz_beacon)
 swarmsat_fuzz_target(gps_parser fz_gps)
+swarmsat_fuzz_target(crosslink_frame fz_crosslink)
 
 # Writes the seed corpora of command_parser and ground_decode (valid signed
 # frames, replies, beacons as text) without python, which CI does not have:

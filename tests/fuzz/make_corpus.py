@@ -139,3 +139,48 @@ with open(os.path.join(OUT, "scenario", "all_fields.json"), "w") as f:
             '"config":{"deploy_wait_s":5,"inject_selftest_fault":true,"note":"n"}},'
             '{"name":"b","kind":"qemu","elf":"x.elf"}],'
             '"faults":[{"at_s":9,"node":"b","kind":"reset"},{"at_s":1,"node":"a","kind":"power_cut","off_s":2}]}\n')
+
+# --- crosslink_frame: control byte + frame, written from docs/formats/crosslink.md
+# with hmac/struct (the goldens' recipe): frames for 0x3B, the target's receiver.
+import hashlib
+import hmac
+
+XKEY = hmac.new(b"swarmsat-test-key-not-for-flight", b"swarmsat crosslink v1", hashlib.sha256).digest()
+
+
+def xl(typ, src, dst, seq, payload, flags=0):
+    body = struct.pack(">BBBBBQ", 1, typ, flags, src, dst, seq) + payload
+    return body + hmac.new(XKEY, body, hashlib.sha256).digest()[:16]
+
+
+def u48(v):
+    return struct.pack(">HI", v >> 32, v & 0xFFFFFFFF)
+
+
+STATE = (u48(1400000000000) + struct.pack(">3i3iHh8HB", 384964158, -596575606, -378777, -89893794,
+                                          -58478379, 741558129, 1650, 5000, *range(100, 108), 0))
+state = xl(1, 0x3A, 0xFF, (7 << 32) | 42, STATE)
+write("crosslink_frame", "state_share", b"\x00" + state)
+write("crosslink_frame", "state_share_preloaded", b"\x08" + state)  # a replay-window neighbour
+write("crosslink_frame", "state_share_resign_me", b"\x01" + state[:63] + b"\x04" + state[64:])
+sched = bytes([0x3A, 0x3C]) + struct.pack(">I", 12) + u48(1400000060000) + struct.pack(">HBB", 250, 4, 2)
+write("crosslink_frame", "ranging_schedule", b"\x00" + xl(2, 0x3A, 0xFF, (7 << 32) | 43, sched + b"\x3b\x3c", 1))
+# One peer more than the count says: bits 0 and 2 fix the count and re-sign.
+write("crosslink_frame", "ranging_schedule_fix_count", b"\x05" + xl(2, 0x3A, 0xFF, 1, sched + b"\x3b\x3c\x3d"))
+relay = bytes([0x3A, 1, 1]) + struct.pack(">Q", (7 << 32) | 17)
+write("crosslink_frame", "relay", b"\x00" + xl(3, 0x3C, 0x3B, (3 << 32) | 1000, relay + bytes(range(45))))
+write("crosslink_frame", "relay_255", b"\x00" + xl(3, 0x3C, 0x3B, (3 << 32) | 1001, relay + bytes(215)))
+write("crosslink_frame", "ack", b"\x00" + xl(4, 0x3A, 0x3B, (7 << 32) | 44,
+                                             bytes([5]) + struct.pack(">QI", (9 << 32) | 5, 0xFFF7)))
+write("crosslink_frame", "ack_to_other_resign_me", b"\x03" + xl(4, 0x3A, 0x3C, 1,
+                                                                bytes([1]) + struct.pack(">QI", 7, 0)))
+bulk = struct.pack(">IBII", 0x00010002, 2, 426, 1000) + bytes(200)
+write("crosslink_frame", "bulk", b"\x00" + xl(5, 0x3C, 0x3B, (3 << 32) | 1002, bulk, 1))
+cal = bytes([0x3B, 10, 2]) + u48(1400000120000) + struct.pack(">iiHHhH", 1234, -43210, 50, 120, -16000, 240)
+write("crosslink_frame", "range_calibration", b"\x00" + xl(6, 0x3C, 0xFF, (3 << 32) | 1003, cal))
+# Replay-table programs (bit 4): peer byte (top bit: next epoch), signed 16-bit move.
+write("crosslink_frame", "table_in_order", bytes([0x10, 1, 0, 1, 1, 0, 1, 1, 0, 1, 2, 0, 5, 2, 0, 1]))
+write("crosslink_frame", "table_out_of_order", bytes([0x10, 1, 0, 10, 1, 0xFF, 0xFB, 1, 0xFF, 0xFB,
+                                                      1, 0xFF, 0xC0, 1, 0, 0]))
+write("crosslink_frame", "table_new_epoch", bytes([0x10, 3, 0, 9, 0x83, 0, 0, 3, 0xFF, 0xFF, 3, 0, 1]))
+write("crosslink_frame", "table_full", bytes([0x10] + [b for p in range(18) for b in (p, 0, 1)]))

@@ -477,6 +477,32 @@ TEST(CrosslinkFrame, StateQuantisationWithinHalfAStep) {
   EXPECT_EQ(t.value().sigma[3], kStateSigmaSaturated);
 }
 
+TEST(CrosslinkFrame, DecodedStatesAndCalibrationsQuantiseBackToThemselves) {
+  // What a teammate decodes, quantised again, is the same message: the
+  // sender may keep the decoded state as "what the team believes".
+  StateShare s = golden_state();
+  for (uint16_t code : {1, 3, 7, 180, 9999, 65534, 65535}) {
+    for (uint16_t& x : s.sigma) x = code;
+    const auto q = quantise_state(dequantise_state(s));
+    ASSERT_TRUE(q.ok());
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(q.value().sigma[i], code) << i;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(q.value().pos_cm[i], s.pos_cm[i]);
+      EXPECT_EQ(q.value().vel[i], s.vel[i]);
+    }
+    EXPECT_EQ(q.value().srp_c, s.srp_c);
+    EXPECT_EQ(q.value().drag_b, s.drag_b);
+  }
+  const RangeCalibration c = golden_calibration();
+  const auto q = quantise_calibration(dequantise_calibration(c));
+  ASSERT_TRUE(q.ok());
+  EXPECT_EQ(q.value().scale_ppb, c.scale_ppb);
+  EXPECT_EQ(q.value().offset_mm, c.offset_mm);
+  EXPECT_EQ(q.value().sigma_scale, c.sigma_scale);
+  EXPECT_EQ(q.value().sigma_offset, c.sigma_offset);
+  EXPECT_EQ(q.value().correlation, c.correlation);
+}
+
 TEST(CrosslinkFrame, StateQuantisationRefusesWhatCannotBeSent) {
   StateEstimate e;
   e.gps_ms = 1400000000000ull;
