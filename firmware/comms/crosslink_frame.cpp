@@ -41,7 +41,7 @@ uint64_t norm2(const int32_t v[3]) {
 PayloadCheck range(bool ok) { return ok ? PayloadCheck::ok : PayloadCheck::out_of_range; }
 
 // Encoders: the range check, the room, then exactly `size` bytes.
-Result<size_t> room(PayloadCheck c, uint8_t* out, size_t cap, size_t size) {
+Result<size_t> room(PayloadCheck c, const uint8_t* out, size_t cap, size_t size) {
   if (c != PayloadCheck::ok) return Status::invalid_argument;
   if (out == nullptr || cap < size) return Status::overflow;
   return size;
@@ -107,13 +107,13 @@ Result<size_t> encode_state_share(const StateShare& s, uint8_t* out, size_t cap)
   const Result<size_t> r = room(check_state_share(s), out, cap, kStateShareSize);
   if (!r.ok()) return r;
   store_be48(out, s.gps_ms);
-  for (int i = 0; i < 3; ++i) {
+  for (size_t i = 0; i < 3; ++i) {
     store_be32(out + 6 + 4 * i, static_cast<uint32_t>(s.pos_cm[i]));
     store_be32(out + 18 + 4 * i, static_cast<uint32_t>(s.vel[i]));
   }
   store_be16(out + 30, s.drag_b);
   store_be16(out + 32, static_cast<uint16_t>(s.srp_c));
-  for (int i = 0; i < 8; ++i) store_be16(out + 34 + 2 * i, s.sigma[i]);
+  for (size_t i = 0; i < 8; ++i) store_be16(out + 34 + 2 * i, s.sigma[i]);
   out[50] = s.flags;
   return r;
 }
@@ -121,13 +121,13 @@ Result<size_t> encode_state_share(const StateShare& s, uint8_t* out, size_t cap)
 PayloadCheck decode_state_share(const uint8_t* in, size_t len, StateShare& s) {
   if (in == nullptr || len != kStateShareSize) return PayloadCheck::bad_length;
   s.gps_ms = load_be48(in);
-  for (int i = 0; i < 3; ++i) {
+  for (size_t i = 0; i < 3; ++i) {
     s.pos_cm[i] = static_cast<int32_t>(load_be32(in + 6 + 4 * i));
     s.vel[i] = static_cast<int32_t>(load_be32(in + 18 + 4 * i));
   }
   s.drag_b = load_be16(in + 30);
   s.srp_c = static_cast<int16_t>(load_be16(in + 32));
-  for (int i = 0; i < 8; ++i) s.sigma[i] = load_be16(in + 34 + 2 * i);
+  for (size_t i = 0; i < 8; ++i) s.sigma[i] = load_be16(in + 34 + 2 * i);
   s.flags = in[50];
   return check_state_share(s);
 }
@@ -435,7 +435,9 @@ bool source_ok(uint8_t src, uint8_t dst, uint8_t own) {
   return is_satellite_id(src) && src != dst && src != own;
 }
 
-// Every check before the tag, in the documented order.
+// Every check before the tag, in the documented order (bad_length twice: the
+// type's own length rule needs a known type).
+// NOLINTBEGIN(bugprone-branch-clone)
 bool structure_ok(const uint8_t* b, size_t len, uint8_t own, CrosslinkReject& why) {
   if (b == nullptr || len < kCrosslinkOverhead || len > kCrosslinkMaxFrame) {
     why = CrosslinkReject::bad_length;
@@ -454,6 +456,7 @@ bool structure_ok(const uint8_t* b, size_t len, uint8_t own, CrosslinkReject& wh
   }
   return false;
 }
+// NOLINTEND(bugprone-branch-clone)
 
 void parse_header(const uint8_t* b, CrosslinkHeader& h) {
   h.version = b[0];
@@ -482,24 +485,25 @@ Result<size_t> encode_payload(CrosslinkType t, const CrosslinkMessage& m, uint8_
   return Status::invalid_argument;
 }
 
-// The payload's fields and the header's, after the tag.
+// The payload's fields and the header's, after the tag. The union member
+// for the type is started first (placement new), then filled.
 PayloadCheck decode_payload(const CrosslinkHeader& h, const uint8_t* p, size_t n, CrosslinkMessage& m) {
   if ((h.flags & ~kCrosslinkFlagsDefined) != 0) return PayloadCheck::out_of_range;
   switch (h.type) {
     case CrosslinkType::state_share:
-      return decode_state_share(p, n, m.state);
+      return decode_state_share(p, n, *::new (&m.state) StateShare());
     case CrosslinkType::ranging_schedule:
-      return decode_ranging_schedule(p, n, m.schedule);
+      return decode_ranging_schedule(p, n, *::new (&m.schedule) RangingSchedule());
     case CrosslinkType::relay:
-      return decode_relay(p, n, m.relay);
+      return decode_relay(p, n, *::new (&m.relay) RelayMessage());
     case CrosslinkType::ack:
       // An ack answers one sender: never broadcast.
       if (h.destination == kCrosslinkBroadcast) return PayloadCheck::out_of_range;
-      return decode_crosslink_ack(p, n, m.ack);
+      return decode_crosslink_ack(p, n, *::new (&m.ack) CrosslinkAck());
     case CrosslinkType::bulk:
-      return decode_bulk(p, n, m.bulk);
+      return decode_bulk(p, n, *::new (&m.bulk) BulkChunk());
     case CrosslinkType::range_calibration:
-      return decode_range_calibration(p, n, m.calibration);
+      return decode_range_calibration(p, n, *::new (&m.calibration) RangeCalibration());
   }
   return PayloadCheck::out_of_range;
 }

@@ -21,6 +21,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <new>
 
 #include "firmware/comms/command_frame.hpp"
 #include "firmware/comms/frame_tag.hpp"
@@ -262,9 +263,17 @@ RangeCalibrationSi dequantise_calibration(const RangeCalibration& c);
 
 // ------------------------------------------------------------------ frames
 
-// The payload of a frame, by header.type.
+// The payload of a frame, by header.type: a union, so a frame is 248 bytes
+// whatever its type. The members have default member initialisers, so one
+// that is not in use is started with set() (placement new), not assigned.
 struct CrosslinkMessage {
   CrosslinkMessage() : state{} {}
+  void set(const StateShare& v) { ::new (&state) StateShare(v); }
+  void set(const RangingSchedule& v) { ::new (&schedule) RangingSchedule(v); }
+  void set(const RelayMessage& v) { ::new (&relay) RelayMessage(v); }
+  void set(const CrosslinkAck& v) { ::new (&ack) CrosslinkAck(v); }
+  void set(const BulkChunk& v) { ::new (&bulk) BulkChunk(v); }
+  void set(const RangeCalibration& v) { ::new (&calibration) RangeCalibration(v); }
   union {
     StateShare state;
     RangingSchedule schedule;

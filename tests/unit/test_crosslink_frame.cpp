@@ -127,15 +127,14 @@ CrosslinkFrame golden_schedule_frame() {
   CrosslinkFrame f;
   f.header = header(CrosslinkType::ranging_schedule, kLittlefoot, kCrosslinkBroadcast,
                     crosslink_sequence(7, 43), kCrosslinkAckRequested);
-  f.message.schedule = golden_schedule();
+  f.message.set(golden_schedule());
   return f;
 }
 
 CrosslinkFrame golden_relay_frame() {
   CrosslinkFrame f;
   f.header = header(CrosslinkType::relay, kPetrie, kLittlefoot, crosslink_sequence(5, 1000));
-  RelayMessage& r = f.message.relay;
-  r = RelayMessage{};
+  RelayMessage r;
   r.origin = kCera;
   r.hop_limit = 1;
   r.kind = 1;
@@ -143,13 +142,14 @@ CrosslinkFrame golden_relay_frame() {
   const Bytes p = unhex("FF 3C 00 11 22 33 44 55 66 77");
   r.length = static_cast<uint8_t>(p.size());
   std::memcpy(r.payload, p.data(), p.size());
+  f.message.set(r);
   return f;
 }
 
 CrosslinkFrame golden_ack_frame() {
   CrosslinkFrame f;
   f.header = header(CrosslinkType::ack, kPetrie, kLittlefoot, crosslink_sequence(5, 1001));
-  f.message.ack = CrosslinkAck{CrosslinkType::state_share, crosslink_sequence(7, 42), 0x00000005};
+  f.message.set(CrosslinkAck{CrosslinkType::state_share, crosslink_sequence(7, 42), 0x00000005});
   return f;
 }
 
@@ -157,14 +157,14 @@ CrosslinkFrame golden_bulk_frame() {
   CrosslinkFrame f;
   f.header =
       header(CrosslinkType::bulk, kCera, kLittlefoot, crosslink_sequence(2, 0), kCrosslinkAckRequested);
-  BulkChunk& b = f.message.bulk;
-  b = BulkChunk{};
+  BulkChunk b;
   b.transfer_id = 0x00010002;
   b.kind = 2;
   b.offset = 426;
   b.total = 1000;
   b.length = 16;
   for (uint8_t i = 0; i < 16; ++i) b.data[i] = i;
+  f.message.set(b);
   return f;
 }
 
@@ -186,7 +186,7 @@ RangeCalibration golden_calibration() {
 CrosslinkFrame golden_calibration_frame() {
   CrosslinkFrame f;
   f.header = header(CrosslinkType::range_calibration, kCera, kCrosslinkBroadcast, crosslink_sequence(2, 1));
-  f.message.calibration = golden_calibration();
+  f.message.set(golden_calibration());
   return f;
 }
 
@@ -1019,26 +1019,31 @@ TEST(CrosslinkFrame, TruncationAtEveryLengthIsRefusedWithoutOverreads) {
     for (size_t n = 0; n < payload.size(); ++n) {
       Bytes cut(payload.begin(), payload.begin() + static_cast<std::ptrdiff_t>(n));
       const uint8_t* p = cut.empty() ? nullptr : cut.data();
-      CrosslinkMessage m;
+      StateShare st;
+      RangingSchedule sc;
+      RelayMessage re;
+      CrosslinkAck ac;
+      BulkChunk bu;
+      RangeCalibration ca;
       PayloadCheck c = PayloadCheck::ok;
       switch (static_cast<CrosslinkType>(full[1])) {
         case CrosslinkType::state_share:
-          c = decode_state_share(p, n, m.state);
+          c = decode_state_share(p, n, st);
           break;
         case CrosslinkType::ranging_schedule:
-          c = decode_ranging_schedule(p, n, m.schedule);
+          c = decode_ranging_schedule(p, n, sc);
           break;
         case CrosslinkType::relay:
-          c = decode_relay(p, n, m.relay);
+          c = decode_relay(p, n, re);
           break;
         case CrosslinkType::ack:
-          c = decode_crosslink_ack(p, n, m.ack);
+          c = decode_crosslink_ack(p, n, ac);
           break;
         case CrosslinkType::bulk:
-          c = decode_bulk(p, n, m.bulk);
+          c = decode_bulk(p, n, bu);
           break;
         case CrosslinkType::range_calibration:
-          c = decode_range_calibration(p, n, m.calibration);
+          c = decode_range_calibration(p, n, ca);
           break;
       }
       // A relay or chunk cut short is a shorter message to its decoder (the
