@@ -62,6 +62,7 @@ swarmsat_fuzz_freestanding(fz_commands
   ${SWARMSAT_ROOT}/firmware/comms/command_frame.cpp
   ${SWARMSAT_ROOT}/firmware/comms/command_table.cpp
   ${SWARMSAT_ROOT}/firmware/comms/command_auth.cpp
+  ${SWARMSAT_ROOT}/firmware/comms/downlink_frame.cpp
   ${SWARMSAT_ROOT}/firmware/comms/telemetry_snapshot.cpp
   ${SWARMSAT_ROOT}/firmware/core/hmac.cpp
   ${SWARMSAT_ROOT}/firmware/core/sha256.cpp
@@ -78,7 +79,10 @@ swarmsat_fuzz_freestanding(fz_crosslink
   ${SWARMSAT_ROOT}/firmware/core/sha256.cpp)
 
 # The simulator's scenario reader: host code, with exceptions.
-add_library(fz_scenario OBJECT ${SWARMSAT_ROOT}/port_host/sim/scenario.cpp)
+# (It reads the power model's spec, whose defaults come from the battery model.)
+add_library(fz_scenario OBJECT ${SWARMSAT_ROOT}/port_host/sim/scenario.cpp
+  ${SWARMSAT_ROOT}/port_host/sim/power/power_spec.cpp
+  ${SWARMSAT_ROOT}/port_host/sim/power/battery.cpp)
 target_link_libraries(fz_scenario PUBLIC nlohmann_json::nlohmann_json)
 
 # The ground tool's input parsing and decoder: host code, with exceptions.
@@ -88,6 +92,7 @@ add_library(fz_ground OBJECT
   ${SWARMSAT_ROOT}/ground/command_spec.cpp
   ${SWARMSAT_ROOT}/ground/decode.cpp
   ${SWARMSAT_ROOT}/ground/key_file.cpp
+  ${SWARMSAT_ROOT}/ground/record_types.cpp
   ${SWARMSAT_ROOT}/ground/reply.cpp)
 target_link_libraries(fz_ground PUBLIC nlohmann_json::nlohmann_json)
 
@@ -110,7 +115,9 @@ swarmsat_fuzz_target(boot_record fz_boot_record)
 swarmsat_fuzz_target(config_parse fz_config_parse)
 swarmsat_fuzz_target(scenario fz_scenario)
 swarmsat_fuzz_target(command_parser fz_commands)
-swarmsat_fuzz_target(ground_decode fz_ground fz_commands fz_beacon)
+# The decoder also shows flight-log records (downlink data frames).
+swarmsat_fuzz_freestanding(fz_log_record ${SWARMSAT_ROOT}/firmware/log/log_record.cpp)
+swarmsat_fuzz_target(ground_decode fz_ground fz_commands fz_beacon fz_log_record)
 swarmsat_fuzz_target(gps_parser fz_gps)
 swarmsat_fuzz_target(crosslink_frame fz_crosslink)
 
