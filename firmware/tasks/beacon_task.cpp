@@ -48,18 +48,25 @@ comms::Beacon BeaconTask::build(uint64_t now_us) const {
   b.state_errors = auth_ ? auth_->rejections().total : 0;
   // Dosimeter readings that failed (the flown "radiation" task nibble).
   b.err_radiation = dosimeter_ ? dosimeter_->stats().failed_readings : 0;
-  // Rotating summaries of ours by packet id over those available: 'H', 'C',
-  // 'R' (once the dosimeter has a reading), 'N' (once the orbit filter has
-  // an estimate).
+  // Rotating summaries by packet id over those available (summary_slot).
   const bool radiation = dosimeter_ && dosimeter_->has_valid_reading();
   comms::NavSummary nav;
   const bool navigating = nav_ != nullptr && nav_->nav_summary(now_us, nav);
-  char order[4] = {'H', 'C', 0, 0};
-  uint32_t n = 2;
-  if (radiation) order[n++] = 'R';
-  if (navigating) order[n++] = 'N';
-  const char slot = order[packet_id_ % n];
-  if (slot == 'N') {
+  uint8_t peers[kMaxBeaconTeammates];
+  const size_t n_peers = swarm_ != nullptr ? swarm_->teammates(peers, kMaxBeaconTeammates) : 0;
+  const SummarySlot pick = summary_slot(packet_id_, radiation, navigating, peers, n_peers);
+  const char slot = pick.kind;
+  comms::RangeSummary range;
+  comms::CrosslinkSummary xl;
+  if (slot == 'r' && swarm_->range_summary(pick.peer, range)) {
+    b.summary = comms::Summary::ranging_with(pick.peer, range);
+  } else if (slot == 'x' && swarm_->crosslink_summary(pick.peer, xl)) {
+    b.summary = comms::Summary::crosslink_with(pick.peer, xl);
+  } else if (slot == 'r') {
+    b.summary = comms::Summary::ranging_with(pick.peer, comms::RangeSummary{});  // nothing yet: zeros
+  } else if (slot == 'x') {
+    b.summary = comms::Summary::crosslink_with(pick.peer, comms::CrosslinkSummary{});
+  } else if (slot == 'N') {
     b.summary = comms::Summary::of(nav);
   } else if (slot == 'H') {
     comms::HealthSummary h;
@@ -88,6 +95,21 @@ comms::Beacon BeaconTask::build(uint64_t now_us) const {
     b.summary = comms::Summary::of(radiation_summary_of(*dosimeter_->latest()));
   }
   return b;
+}
+
+SummarySlot summary_slot(uint32_t packet_id, bool radiation, bool navigating, const uint8_t* peers, size_t n_peers) {
+  SummarySlot order[4 + 2 * kMaxBeaconTeammates];
+  uint32_t n = 0;
+  order[n++] = {'H', 0};
+  order[n++] = {'C', 0};
+  if (radiation) order[n++] = {'R', 0};
+  if (navigating) order[n++] = {'N', 0};
+  for (size_t i = 0; i < n_peers && n + 2 <= sizeof(order) / sizeof(order[0]); ++i) {
+    if (comms::summary_kind_for(peers[i]) != comms::SummaryKind::range) continue;  // no flown selector
+    order[n++] = {'r', peers[i]};
+    order[n++] = {'x', peers[i]};
+  }
+  return order[packet_id % n];
 }
 
 void BeaconTask::report(const char* what, uint64_t now_us, uint32_t value) {

@@ -40,6 +40,32 @@ class NavStatusSource {
   ~NavStatusSource() = default;
 };
 
+// The swarm's crosslink and ranging state for the flown 0x3A..0x3C and
+// 0xFA..0xFC summaries (docs/formats/beacon.md): the S-band task's.
+class SwarmStatusSource {
+ public:
+  // Teammates with something to report, in a stable order; at most `max`.
+  virtual size_t teammates(uint8_t* ids, size_t max) const = 0;
+  virtual bool range_summary(uint8_t peer, comms::RangeSummary& out) const = 0;
+  virtual bool crosslink_summary(uint8_t peer, comms::CrosslinkSummary& out) const = 0;
+
+ protected:
+  ~SwarmStatusSource() = default;
+};
+
+// One beacon's rotating summary: 'H' health, 'C' commands, 'R' radiation,
+// 'N' navigation, 'r' ranging with `peer`, 'x' crosslink with `peer`.
+inline constexpr size_t kMaxBeaconTeammates = 3;  // the flown selectors: 0x3A..0x3C
+
+struct SummarySlot {
+  char kind = 'H';
+  uint8_t peer = 0;
+};
+// The rotation by packet id over what is available: 'H', 'C', 'R' (a valid
+// dosimeter reading), 'N' (a filter estimate), then 'r' and 'x' for each
+// teammate whose id has a flown selector (0x3A..0x3C), in the order given.
+SummarySlot summary_slot(uint32_t packet_id, bool radiation, bool navigating, const uint8_t* peers, size_t n_peers);
+
 // Receives what the radio heard in a command window (authentication and
 // dispatch live behind it).
 class UplinkSink {
@@ -91,6 +117,7 @@ class BeaconTask final : public core::Task {
   // The orbit filter whose status the 'N' summary carries (rotating in once
   // it has an estimate).
   void set_nav(const NavStatusSource* n) { nav_ = n; }
+  void set_swarm(const SwarmStatusSource* s) { swarm_ = s; }
   const BeaconStats& stats() const { return stats_; }
   // Not using the radio (no beacon, window or reply in progress): the
   // downlink task may take it.
@@ -119,6 +146,7 @@ class BeaconTask final : public core::Task {
   const comms::CommandAuthenticator* auth_ = nullptr;
   const DosimeterTask* dosimeter_ = nullptr;
   const NavStatusSource* nav_ = nullptr;
+  const SwarmStatusSource* swarm_ = nullptr;
   core::TaskId id_ = 0;
   State state_ = State::idle;
   bool radio_ready_ = false;

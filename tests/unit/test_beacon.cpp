@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "firmware/comms/beacon.hpp"
+#include "firmware/tasks/beacon_task.hpp"
 #include "support/hex.hpp"
 
 namespace {
@@ -934,3 +935,23 @@ TEST(BeaconSchema, DocListsExactlyTheCodeTables) {
 }
 
 }  // namespace
+
+// The beacon task's rotation (firmware/tasks/beacon_task summary_slot): ours
+// first, then ranging and crosslink for each teammate with a flown selector.
+TEST(BeaconRotation, OursThenEachTeammatesRangingAndCrosslink) {
+  using swarmsat::tasks::summary_slot;
+  auto kinds = [](bool r, bool n, std::vector<uint8_t> peers, int count) {
+    std::string s;
+    for (int id = 0; id < count; ++id) {
+      const auto slot = summary_slot(static_cast<uint32_t>(id), r, n, peers.data(), peers.size());
+      s += slot.kind;
+      if (slot.peer) s += static_cast<char>('0' + (slot.peer - 0x39));
+    }
+    return s;
+  };
+  EXPECT_EQ(kinds(false, false, {}, 4), "HCHC");  // as flown before: unchanged without teammates
+  EXPECT_EQ(kinds(true, true, {}, 4), "HCRN");
+  EXPECT_EQ(kinds(false, true, {0x3B, 0x3C}, 7), "HCNr2x2r3x3");
+  // A teammate without a flown selector gets no slot.
+  EXPECT_EQ(kinds(false, false, {0x44, 0x3A}, 4), "HCr1x1");
+}
