@@ -28,6 +28,7 @@ constexpr Name kNames[] = {
     {"reboot-arm", CommandId::reboot_arm},
     {"reboot-confirm", CommandId::reboot_confirm},
     {"downlink-start", CommandId::downlink_start},
+    {"range-cal", CommandId::set_range_calibration},
 };
 
 std::string join(const std::vector<std::string>& w) {
@@ -97,7 +98,9 @@ std::string command_synopsis() {
          "  reboot-confirm   (within 60 s of the arm, the very next sequence number)\n"
          "  downlink-start TYPES [SEQ_FIRST [SEQ_LAST|last [T_FIRST_S [T_LAST_S|last]]]]\n"
          "                   (TYPES: all, or e.g. power_sample,dosimeter; ranges inclusive;\n"
-         "                   `swarmsat-ground downlink` runs whole sessions)\n";
+         "                   `swarmsat-ground downlink` runs whole sessions)\n"
+         "  range-cal PEER SCALE_ERROR_PPB OFFSET_MM [SIGMA_PPB SIGMA_MM]\n"
+         "                   (the S-band ranging fit with teammate PEER: true = (1 + ppb 1e-9) raw + mm)\n";
 }
 
 CommandRequest parse_command_words(const std::vector<std::string>& w, const NowMs& now) {
@@ -173,6 +176,24 @@ CommandRequest parse_command_words(const std::vector<std::string>& w, const NowM
       comms::encode_downlink_request(q, r.args.data());
       break;
     }
+    case comms::HandlerKind::set_range_calibration: {
+      want_args(w, 3, 5, "range-cal PEER SCALE_ERROR_PPB OFFSET_MM [SIGMA_PPB SIGMA_MM]");
+      auto signed32 = [&](const std::string& t, const char* what) {
+        const bool neg = !t.empty() && t[0] == '-';
+        const uint64_t m = parse_uint(neg ? t.substr(1) : t, 0x80000000ull, std::string("range-cal ") + what);
+        if (!neg && m > 0x7FFFFFFFull) throw InputError(std::string("range-cal ") + what + ": too large");
+        return static_cast<int32_t>(neg ? -static_cast<int64_t>(m) : static_cast<int64_t>(m));
+      };
+      comms::RangeCalibrationArgs a;
+      a.peer = static_cast<uint8_t>(parse_uint(w[1], 0xFF, "range-cal PEER"));
+      a.scale_error_ppb = signed32(w[2], "SCALE_ERROR_PPB");
+      a.offset_mm = signed32(w[3], "OFFSET_MM");
+      if (w.size() > 4) a.sigma_scale_ppb = static_cast<uint32_t>(parse_uint(w[4], UINT32_MAX, "range-cal SIGMA_PPB"));
+      if (w.size() > 5) a.sigma_offset_mm = static_cast<uint32_t>(parse_uint(w[5], UINT32_MAX, "range-cal SIGMA_MM"));
+      r.args.resize(17);
+      comms::encode_range_calibration(a, r.args.data());
+      break;
+    }
     case comms::HandlerKind::telemetry_snapshot:
       want_args(w, 0, 1, "telemetry [SELECTOR]");
       if (w.size() == 2)
@@ -206,6 +227,9 @@ CommandRequest parse_command_words(const std::vector<std::string>& w, const NowM
           break;
         case comms::HandlerKind::downlink_start:
           bound = "SEQ_FIRST <= SEQ_LAST and T_FIRST_S <= T_LAST_S";
+          break;
+        case comms::HandlerKind::set_range_calibration:
+          bound = "PEER 1..254, |SCALE_ERROR_PPB| <= 1e8, |OFFSET_MM| <= 1e6, sigmas no larger";
           break;
         default: break;
       }

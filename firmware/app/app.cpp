@@ -286,6 +286,11 @@ void App::fill_snapshot(comms::TelemetrySnapshot& s) const {
   }
 }
 
+Status App::set_range_calibration(const comms::RangeCalibrationArgs& fit) {
+  if (range_control_ == nullptr) return Status::not_supported;
+  return range_control_->set_range_fit(fit.peer, range_fit_of(fit));
+}
+
 Result<uint32_t> App::start_downlink(const comms::DownlinkRequest& req, uint32_t session,
                                      uint64_t now_us) {
   if (!downlink_ || !downlink_->can_start()) return Status::not_supported;

@@ -75,6 +75,9 @@ class App final : public CommandPlant {
   // radio, or when the mode table forbids downlink from here).
   Result<uint32_t> start_downlink(const comms::DownlinkRequest& req, uint32_t session,
                                   uint64_t now_us) override;
+  // Forwarded to the S-band task's calibrators (not_supported without one).
+  Status set_range_calibration(const comms::RangeCalibrationArgs& fit) override;
+  void set_range_control(RangeCalibrationControl* c) { range_control_ = c; }
 
   const BootRecord& boot_record() const { return record_; }
   const SelfTestResult& selftest() const { return selftest_; }
@@ -122,6 +125,7 @@ class App final : public CommandPlant {
   Console console_;
   BootRecordStore boot_store_;
   BootRecord record_{};
+  RangeCalibrationControl* range_control_ = nullptr;
   SelfTestResult selftest_{};
   Telemetry tlm_{};
   Mode mode_ = Mode::deploy;

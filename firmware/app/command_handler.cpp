@@ -81,6 +81,11 @@ void CommandHandler::act(const comms::CommandFrame& f, uint64_t now_us, comms::A
       break;
     }
 
+    case HandlerKind::set_range_calibration:
+      if (plant_.set_range_calibration(comms::decode_range_calibration(f.args)) != Status::ok)
+        result = AckResult::refused;
+      break;
+
     case HandlerKind::reboot_arm:
       arming_.arm(f.sequence, now_us);
       result = AckResult::armed;
@@ -129,6 +134,17 @@ void CommandHandler::on_reply_done(bool sent, uint64_t now_us) {
   reset_pending_ = false;
   ++stats_.commanded_resets;
   plant_.commanded_reset();
+}
+
+nav::RangeFit range_fit_of(const comms::RangeCalibrationArgs& a) {
+  nav::RangeFit f;
+  f.a = 1.0 + static_cast<double>(a.scale_error_ppb) * 1e-9;
+  f.b = static_cast<double>(a.offset_mm) * 1e-3;
+  const double sa = static_cast<double>(a.sigma_scale_ppb) * 1e-9, sb = static_cast<double>(a.sigma_offset_mm) * 1e-3;
+  f.var_a = sa * sa;
+  f.var_b = sb * sb;
+  f.cov_ab = 0;
+  return f;
 }
 
 }  // namespace swarmsat::app

@@ -17,9 +17,23 @@
 #include "firmware/comms/downlink_frame.hpp"
 #include "firmware/comms/telemetry_snapshot.hpp"
 #include "firmware/tasks/beacon_task.hpp"
+#include "firmware/nav/range_calibration.hpp"
 #include "hal/storage.hpp"
 
 namespace swarmsat::app {
+
+// Who holds the S-band ranging fits, one per teammate (the S-band task).
+class RangeCalibrationControl {
+ public:
+  virtual Status set_range_fit(uint8_t peer, const nav::RangeFit& fit) = 0;
+
+ protected:
+  ~RangeCalibrationControl() = default;
+};
+
+// The command's fit in the calibrator's terms: a = 1 + ppb 1e-9, b in m,
+// the variances from the sigmas, no correlation.
+nav::RangeFit range_fit_of(const comms::RangeCalibrationArgs& a);
 
 // What ground commands act on, besides the mode machine: the parameters, the
 // telemetry a snapshot reports and the reset. The App implements it.
@@ -41,6 +55,10 @@ class CommandPlant : public ModeControl {
   // forbids downlink from here, or the battery policy refuses it.
   virtual Result<uint32_t> start_downlink(const comms::DownlinkRequest& req, uint32_t session,
                                           uint64_t now_us) = 0;
+  // set_range_calibration: the ranging fit with a teammate, from the
+  // ground. An error when there is no S-band task or no such teammate, or
+  // the fit is refused as unsound.
+  virtual Status set_range_calibration(const comms::RangeCalibrationArgs& fit) = 0;
 
  protected:
   ~CommandPlant() = default;

@@ -1,6 +1,7 @@
 #include "firmware/comms/command_table.hpp"
 
 #include "firmware/comms/downlink_frame.hpp"
+#include "firmware/core/endian.hpp"
 
 namespace swarmsat::comms {
 
@@ -53,11 +54,41 @@ ArgCheck validate_command(uint8_t command_id, const uint8_t* args, size_t arg_le
     case HandlerKind::downlink_start:
       if (!downlink_request_valid(decode_downlink_request(args))) return ArgCheck::out_of_bounds;
       break;
+    case HandlerKind::set_range_calibration:
+      if (!range_calibration_valid(decode_range_calibration(args))) return ArgCheck::out_of_bounds;
+      break;
     case HandlerKind::ping:
     case HandlerKind::reboot_arm:
     case HandlerKind::reboot_confirm: break;
   }
   return ArgCheck::ok;
+}
+
+RangeCalibrationArgs decode_range_calibration(const uint8_t args[17]) {
+  RangeCalibrationArgs a;
+  a.peer = args[0];
+  a.scale_error_ppb = static_cast<int32_t>(load_be32(args + 1));
+  a.offset_mm = static_cast<int32_t>(load_be32(args + 5));
+  a.sigma_scale_ppb = load_be32(args + 9);
+  a.sigma_offset_mm = load_be32(args + 13);
+  return a;
+}
+
+void encode_range_calibration(const RangeCalibrationArgs& a, uint8_t out[17]) {
+  out[0] = a.peer;
+  store_be32(out + 1, static_cast<uint32_t>(a.scale_error_ppb));
+  store_be32(out + 5, static_cast<uint32_t>(a.offset_mm));
+  store_be32(out + 9, a.sigma_scale_ppb);
+  store_be32(out + 13, a.sigma_offset_mm);
+}
+
+bool range_calibration_valid(const RangeCalibrationArgs& a) {
+  // A teammate (not 0, not broadcast); the scale and offset within what a
+  // ranging unit can be off by; the sigmas no wider than those bounds.
+  return a.peer != 0 && a.peer != 0xFF && a.scale_error_ppb >= -kRangeScaleMaxPpb &&
+         a.scale_error_ppb <= kRangeScaleMaxPpb && a.offset_mm >= -kRangeOffsetMaxMm &&
+         a.offset_mm <= kRangeOffsetMaxMm && a.sigma_scale_ppb <= static_cast<uint32_t>(kRangeScaleMaxPpb) &&
+         a.sigma_offset_mm <= static_cast<uint32_t>(kRangeOffsetMaxMm);
 }
 
 }  // namespace swarmsat::comms

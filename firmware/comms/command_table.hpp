@@ -18,6 +18,7 @@ enum class CommandId : uint8_t {
   reboot_arm = 0x06,
   reboot_confirm = 0x07,
   downlink_start = 0x08,
+  set_range_calibration = 0x09,
 };
 
 enum class HandlerKind : uint8_t {
@@ -29,6 +30,7 @@ enum class HandlerKind : uint8_t {
   reboot_arm,
   reboot_confirm,
   downlink_start,
+  set_range_calibration,
 };
 
 enum class ArgRule : uint8_t { exact, at_most };
@@ -52,6 +54,9 @@ inline constexpr CommandSpec kCommandTable[] = {
     {"reboot_confirm", CommandId::reboot_confirm, 0, ArgRule::exact, HandlerKind::reboot_confirm},
     // comms::DownlinkRequest (firmware/comms/downlink_frame.hpp).
     {"downlink_start", CommandId::downlink_start, 18, ArgRule::exact, HandlerKind::downlink_start},
+    // RangeCalibrationArgs, below.
+    {"set_range_calibration", CommandId::set_range_calibration, 17, ArgRule::exact,
+     HandlerKind::set_range_calibration},
 };
 inline constexpr size_t kCommandCount = sizeof(kCommandTable) / sizeof(kCommandTable[0]);
 
@@ -110,6 +115,23 @@ struct SetParameterArgs {
 };
 SetParameterArgs decode_set_parameter(const uint8_t args[5]);
 uint64_t decode_time_sync(const uint8_t args[8]);
+
+// set_range_calibration: the S-band ranging fit with one teammate
+// (firmware/nav/range_calibration: true = a raw + b), as the ground fitted
+// it: peer id u8, then s32 BE (a - 1) in parts per billion, s32 BE b in mm,
+// u32 BE sigma of a in ppb, u32 BE sigma of b in mm (uncorrelated).
+inline constexpr int32_t kRangeScaleMaxPpb = 100'000'000;  // a within 1 +- 10 %
+inline constexpr int32_t kRangeOffsetMaxMm = 1'000'000;    // b within +- 1 km
+struct RangeCalibrationArgs {
+  uint8_t peer = 0;
+  int32_t scale_error_ppb = 0;
+  int32_t offset_mm = 0;
+  uint32_t sigma_scale_ppb = 0;
+  uint32_t sigma_offset_mm = 0;
+};
+RangeCalibrationArgs decode_range_calibration(const uint8_t args[17]);
+void encode_range_calibration(const RangeCalibrationArgs& a, uint8_t out[17]);
+bool range_calibration_valid(const RangeCalibrationArgs& a);
 
 enum class ArgCheck : uint8_t { ok = 0, unknown_command, bad_length, out_of_bounds };
 const char* to_string(ArgCheck c);

@@ -375,6 +375,25 @@ comms::DownlinkRequest request_of(const CommandRequest& r) {
   return comms::decode_downlink_request(r.args.data());
 }
 
+TEST(GroundCommandWords, RangeCalEncodesTheFitAndRefusesWhatTheSatelliteWould) {
+  const CommandRequest r = parse_command_words({"range-cal", "0x3B", "-12000000", "-42500", "50000", "300"}, {});
+  EXPECT_EQ(r.command_id, static_cast<uint8_t>(comms::CommandId::set_range_calibration));
+  ASSERT_EQ(r.args.size(), 17u);
+  const comms::RangeCalibrationArgs a = comms::decode_range_calibration(r.args.data());
+  EXPECT_EQ(a.peer, 0x3B);
+  EXPECT_EQ(a.scale_error_ppb, -12000000);
+  EXPECT_EQ(a.offset_mm, -42500);
+  EXPECT_EQ(a.sigma_scale_ppb, 50000u);
+  EXPECT_EQ(a.sigma_offset_mm, 300u);
+  EXPECT_EQ(comms::decode_range_calibration(parse_command_words({"range-cal", "58", "0", "7"}, {}).args.data())
+                .sigma_offset_mm,
+            0u);
+  EXPECT_THROW(parse_command_words({"range-cal", "58", "200000000", "0"}, {}), InputError);  // a off by 20 %
+  EXPECT_THROW(parse_command_words({"range-cal", "0", "0", "0"}, {}), InputError);          // no teammate 0
+  EXPECT_THROW(parse_command_words({"range-cal", "58", "0"}, {}), InputError);              // too few words
+  EXPECT_THROW(parse_command_words({"range-cal", "58", "x", "0"}, {}), InputError);
+}
+
 TEST(GroundDownlinkCommand, DownlinkStartWordsEncodeTheRequest) {
   comms::DownlinkRequest q = request_of(parse_command_words({"downlink-start", "all"}, {}));
   EXPECT_EQ(q.types, fl::kAllTypes);

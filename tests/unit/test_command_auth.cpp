@@ -257,7 +257,9 @@ TEST(CommandAuth, EveryCommandInTheTableCanBeAccepted) {
                         {},
                         {},
                         // downlink_start: every type, every sequence and time
-                        {0xFF, 0xFE, 0, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF, 0, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF}};
+                        {0xFF, 0xFE, 0, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF, 0, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF},
+                        // set_range_calibration: petrie, a = 1 + 1e-6, b = -42 mm, sigmas 1e-7 and 500 mm
+                        {0x3B, 0, 0, 0x03, 0xE8, 0xFF, 0xFF, 0xFF, 0xD6, 0, 0, 0, 100, 0, 0, 0x01, 0xF4}};
   static_assert(sizeof(args) / sizeof(args[0]) == kCommandCount);
   for (size_t i = 0; i < kCommandCount; ++i) {
     const Bytes f = sign(static_cast<uint8_t>(kCommandTable[i].id), seq, args[i]);
@@ -266,6 +268,47 @@ TEST(CommandAuth, EveryCommandInTheTableCanBeAccepted) {
     EXPECT_EQ(r.seq.last_accepted(), seq);
     seq += 3;  // gaps are allowed: only "greater than" matters
   }
+}
+
+// set_range_calibration's bounds: a teammate, a within 1 +- 10 %, b within
+// +- 1 km, sigmas no wider; the codec round-trips.
+TEST(CommandTable, RangeCalibrationArgumentsAndBounds) {
+  using swarmsat::comms::RangeCalibrationArgs;
+  RangeCalibrationArgs a{0x3A, -12'000'000, -42'500, 50'000, 300};
+  uint8_t b[17];
+  swarmsat::comms::encode_range_calibration(a, b);
+  // (python3: struct.pack('>BiiII', 0x3A, -12000000, -42500, 50000, 300))
+  EXPECT_EQ(Bytes(b, b + 17), (Bytes{0x3A, 0xFF, 0x48, 0xE5, 0x00, 0xFF, 0xFF, 0x59, 0xFC, 0, 0, 0xC3, 0x50, 0, 0,
+                                      0x01, 0x2C}));
+  const RangeCalibrationArgs d = swarmsat::comms::decode_range_calibration(b);
+  EXPECT_EQ(d.peer, 0x3A);
+  EXPECT_EQ(d.scale_error_ppb, -12'000'000);
+  EXPECT_EQ(d.offset_mm, -42'500);
+  EXPECT_EQ(validate_command(0x09, b, 17), ArgCheck::ok);
+  EXPECT_EQ(validate_command(0x09, b, 16), ArgCheck::bad_length);
+  auto check = [&](RangeCalibrationArgs x) {
+    swarmsat::comms::encode_range_calibration(x, b);
+    return validate_command(0x09, b, 17);
+  };
+  RangeCalibrationArgs x = a;
+  x.peer = 0;
+  EXPECT_EQ(check(x), ArgCheck::out_of_bounds);
+  x = a;
+  x.peer = 0xFF;
+  EXPECT_EQ(check(x), ArgCheck::out_of_bounds);
+  x = a;
+  x.scale_error_ppb = 100'000'001;
+  EXPECT_EQ(check(x), ArgCheck::out_of_bounds);
+  x = a;
+  x.offset_mm = -1'000'001;
+  EXPECT_EQ(check(x), ArgCheck::out_of_bounds);
+  x = a;
+  x.sigma_offset_mm = 1'000'001;
+  EXPECT_EQ(check(x), ArgCheck::out_of_bounds);
+  x = a;
+  x.scale_error_ppb = -100'000'000;
+  x.offset_mm = 1'000'000;
+  EXPECT_EQ(check(x), ArgCheck::ok);  // the bounds are inclusive
 }
 
 // ---------------------------------------------------------- sequence store

@@ -111,6 +111,11 @@ class FakePlant final : public CommandPlant {
     s.cpu_permille = 9;
   }
   void commanded_reset() override { ++resets; }
+  Status set_range_calibration(const swarmsat::comms::RangeCalibrationArgs& fit) override {
+    range_fits.push_back(fit);
+    return fit.peer == 0x3B ? Status::ok : Status::invalid_argument;  // a known teammate
+  }
+  std::vector<swarmsat::comms::RangeCalibrationArgs> range_fits;
   Result<uint32_t> start_downlink(const swarmsat::comms::DownlinkRequest& req, uint32_t session,
                                   uint64_t) override {
     ++downlink_starts;
@@ -193,6 +198,28 @@ TEST(CommandHandler, SetModeIntoAndOutOfLowPowerAndRefusedTransitions) {
   // The current mode again: nothing to do, executed.
   expect_reply(r.send(sign(CommandId::set_mode, 4, mode_arg(Mode::nominal)), kS),
                CommandId::set_mode, 4, AckResult::executed);
+}
+
+// set_range_calibration reaches the plant as sent; a teammate the plant does
+// not know is refused; the fit in the calibrator's terms.
+TEST(CommandHandler, SetRangeCalibrationPassesTheFit) {
+  Rig r;
+  swarmsat::comms::RangeCalibrationArgs a{0x3B, 1000, -42, 100, 500};
+  Bytes args(17);
+  swarmsat::comms::encode_range_calibration(a, args.data());
+  expect_reply(r.send(sign(CommandId::set_range_calibration, 5, args), kS), CommandId::set_range_calibration, 5,
+               AckResult::executed);
+  ASSERT_EQ(r.plant.range_fits.size(), 1u);
+  EXPECT_EQ(r.plant.range_fits[0].offset_mm, -42);
+  a.peer = 0x3C;
+  swarmsat::comms::encode_range_calibration(a, args.data());
+  expect_reply(r.send(sign(CommandId::set_range_calibration, 6, args), kS), CommandId::set_range_calibration, 6,
+               AckResult::refused);
+  const swarmsat::nav::RangeFit f = swarmsat::app::range_fit_of(a);
+  EXPECT_DOUBLE_EQ(f.a, 1.000001);
+  EXPECT_DOUBLE_EQ(f.b, -0.042);
+  EXPECT_NEAR(f.var_a, 1e-14, 1e-20);
+  EXPECT_DOUBLE_EQ(f.var_b, 0.25);
 }
 
 TEST(CommandHandler, DownlinkStartPassesTheRequestAndRepliesWithTheNewestSequence) {
