@@ -302,7 +302,7 @@ Status derive_crosslink_key(KeyRef swarm_key, uint8_t out[kDerivedKeySize]);
 Result<size_t> encode_crosslink(const CrosslinkFrame& f, KeyRef crosslink_key, uint8_t* out, size_t cap);
 
 // Why a frame is refused; one counter each. The receive path checks in this
-// order and stops at the first failure (the first six before the tag is
+// order and stops at the first failure (the first five reasons before the tag is
 // computed, so junk costs no HMAC):
 enum class CrosslinkReject : uint8_t {
   bad_length = 0,   // < 29 or > 255 bytes, or a payload length the type's layout does not allow

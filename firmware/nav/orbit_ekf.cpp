@@ -149,11 +149,12 @@ void OrbitEkf<T>::correct(int i, double dx) {
   }
 }
 
-// The innovation gate: y^2 <= gate^2 S.
+// The innovation gate: y^2 <= gate^2 S, written so that a NaN innovation
+// (a corrupt measurement) fails it.
 template <class T>
 bool OrbitEkf<T>::gate(T y, T s) {
   const T g = static_cast<T>(cfg_.gate_sigma);
-  if (!(s > 0) || y * y > g * g * s) {
+  if (!(s > 0) || !(y * y <= g * g * s)) {
     ++stats_.rejected;
     return false;
   }
@@ -226,7 +227,7 @@ bool OrbitEkf<T>::update_range(const Vec3& peer_r, double range_m, double varian
   if (!init_) return false;
   const Vec3 d = r_ - peer_r;  // in double: two absolute positions
   const double rho = norm(d);
-  if (!(rho > 1.0) || !(variance_m2 > 0)) {
+  if (!(rho > 1.0) || !(variance_m2 > 0) || !std::isfinite(range_m) || !std::isfinite(variance_m2)) {
     ++stats_.rejected;
     return false;
   }

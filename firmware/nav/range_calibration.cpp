@@ -78,8 +78,8 @@ bool RangeCalibrator::add(double raw_m, double reference_m, double reference_var
 
 bool RangeCalibrator::set(const RangeFit& fit) {
   const bool ok = finite(fit.a) && finite(fit.b) && finite(fit.var_a) && finite(fit.var_b) && finite(fit.cov_ab) &&
-                  fit.a > 0.5 && fit.a < 2.0 && fit.var_a >= 0 && fit.var_b >= 0 &&
-                  fit.cov_ab * fit.cov_ab <= fit.var_a * fit.var_b;
+                  fit.a > 0.5 && fit.a < 2.0 && fit.var_a > 0 && fit.var_b > 0 &&
+                  fit.cov_ab * fit.cov_ab < fit.var_a * fit.var_b;  // positive definite
   if (!ok) {
     ++stats_.invalid;
     return false;

@@ -1,5 +1,7 @@
 #include "firmware/nav/team_knowledge.hpp"
 
+#include <cmath>
+
 #include "firmware/nav/orbit_ekf.hpp"
 
 namespace swarmsat::nav {
@@ -118,12 +120,21 @@ TeamKnowledge::Action TeamKnowledge::tick(double now_s, const SharedState& own, 
         p.backoff_until_s = now_s + cfg_.retry_after_s;
       }
     }
+    // Its prediction of us, carried to our estimate's time every tick (also
+    // while awaiting or backing off, so it never falls behind); compared
+    // only once it is there (a catch-up is bounded per tick).
+    const bool current = p.ours.valid() && p.ours.advance_to(own.t_s, env, cfg_.max_steps_per_tick) &&
+                         std::fabs(p.ours.time_s() - own.t_s) < 1e-6;
     if (p.awaiting || now_s < p.backoff_until_s) continue;
     if (!p.ours.valid()) {
       need_broadcast = true;  // it has never acknowledged a state of ours
       continue;
     }
-    (void)p.ours.advance_to(own.t_s, env, cfg_.max_steps_per_tick);  // to our estimate's time
+    if (!current) {
+      // Ahead of our estimate: our filter started again; tell them anew.
+      if (p.ours.time_s() > own.t_s + 1.0) need_broadcast = true;
+      continue;
+    }
     const double e = norm(p.ours.position() - own.r);
     if (e > worst_error_m_) worst_error_m_ = e;
     if (e > cfg_.tolerance_m) need_broadcast = true;

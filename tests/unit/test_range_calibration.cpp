@@ -173,6 +173,12 @@ TEST(RangeCalibration, SetByCommandOnlyWhenSound) {
   bad = f;
   bad.var_b = -1;
   EXPECT_FALSE(cal.set(bad));
+  bad = f;
+  bad.var_a = bad.var_b = bad.cov_ab = 0;  // singular: the fit could never move again
+  EXPECT_FALSE(cal.set(bad));
+  bad = f;
+  bad.cov_ab = -std::sqrt(f.var_a * f.var_b);  // correlation exactly -1
+  EXPECT_FALSE(cal.set(bad));
   EXPECT_DOUBLE_EQ(cal.fit().a, 1.003);  // the refused ones changed nothing
   cal.reset();
   EXPECT_DOUBLE_EQ(cal.fit().a, 1.0);

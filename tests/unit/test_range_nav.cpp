@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -108,6 +109,18 @@ TEST(RangeNav, TeammatesKnownToAFewMetresStillGiveMetres) {
   std::printf("range-only chaser, 2 m teammates: mean %.2f m (max %.2f) after an orbit\n", r.mean_after_orbit_m,
               r.max_after_orbit_m);
   EXPECT_LT(r.mean_after_orbit_m, 15.0);
+}
+
+// A corrupt measurement (NaN) is gated out, never fused.
+TEST(RangeNav, NaNMeasurementsAreRefused) {
+  OrbitEkf<float> f;
+  f.initialise(0, {7e6, 0, 0}, {0, 7.5e3, 0}, true);
+  EXPECT_FALSE(f.update_range({7e6, 10e3, 0}, std::numeric_limits<double>::quiet_NaN(), 1.0));
+  EXPECT_FALSE(f.update_range({7e6, 10e3, 0}, 10e3, std::numeric_limits<double>::infinity()));
+  const Vec3 z{std::numeric_limits<double>::quiet_NaN(), 0, 0};
+  EXPECT_EQ(f.update(z, nullptr), 2);  // x refused, y and z taken
+  EXPECT_TRUE(std::isfinite(f.position().x));
+  EXPECT_EQ(f.stats().rejected, 3u);
 }
 
 }  // namespace

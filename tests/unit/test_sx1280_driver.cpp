@@ -313,7 +313,7 @@ TEST_F(Sx1280DriverTest, InitResetsWaitsForBusyChecksTheChipAndConfiguresLora) {
   EXPECT_EQ(world.a.modulation_param(0), 0x50);  // SF5
   EXPECT_EQ(world.a.modulation_param(1), 0x0A);  // 1625 kHz
   EXPECT_EQ(world.a.modulation_param(2), 0x01);  // CR 4/5
-  EXPECT_EQ(world.a.packet_param(0), 0x0C);      // preamble 12
+  EXPECT_EQ(world.a.packet_param(0), 0x16);      // preamble 12 = 6 * 2^1 (exponent 1..15)
   EXPECT_EQ(world.a.packet_param(3), 0x20);      // CRC on
   EXPECT_EQ(world.a.packet_param(4), 0x40);      // standard IQ
   EXPECT_EQ(world.a.reg(0x0925), 0x1E);
@@ -654,7 +654,7 @@ TEST_F(Sx1280DriverTest, RawResultConversions) {
   EXPECT_EQ(Sx1280::rf_from_hz(2450000000u), 0xBC7627u);
 }
 
-TEST_F(Sx1280DriverTest, ManyExchangesThroughTheDriverRecoverTheUnitsAffineError) {
+TEST_F(Sx1280DriverTest, ManyExchangesAtOneDistanceAverageToTheUnitsAffineModel) {
   // A master with 0.15 % scale error and a 42 m offset, ranging 20 km.
   World w{unit(5, 1.0015, 42.0), unit(6)};
   WaitLog l;
@@ -678,6 +678,29 @@ TEST_F(Sx1280DriverTest, ManyExchangesThroughTheDriverRecoverTheUnitsAffineError
   EXPECT_NEAR(sum / n, 1.0015 * 20000.0 + 42.0, 4 * sigma / std::sqrt(n) + 0.001);
   EXPECT_EQ(w.a.busy_violations() + w.b.busy_violations(), 0u);
   EXPECT_EQ(w.a.nonraw_result_reads() + w.a.unfrozen_result_reads(), 0u);
+}
+
+// Review findings, kept as regressions: stopping an exchange by standby or
+// sleep goes back to the LoRa setting (else the next TX would go out as a
+// ranging request), and a timeout near 2^32 us does not wrap to "none".
+TEST_F(Sx1280DriverTest, StandbyOrSleepDuringAnExchangeRestoresLora) {
+  init_both();
+  ASSERT_EQ(a.drv.start_ranging_master(swarmsat::drivers::sx1280_ranging_config(7)), Status::ok);
+  ASSERT_EQ(a.drv.standby(), Status::ok);
+  EXPECT_EQ(a.drv.state(), Sx1280State::standby);
+  EXPECT_EQ(world.a.packet_type(), Sx1280Model::PacketType::lora);
+  ASSERT_EQ(b.drv.start_ranging_slave(swarmsat::drivers::sx1280_ranging_config(7), 100000), Status::ok);
+  ASSERT_EQ(b.drv.sleep(), Status::ok);
+  ASSERT_EQ(b.drv.start_rx(0), Status::ok);
+  EXPECT_EQ(world.b.packet_type(), Sx1280Model::PacketType::lora);
+}
+
+TEST_F(Sx1280DriverTest, AnHourLongRxTimeoutStaysBounded) {
+  init_both();
+  ASSERT_EQ(a.drv.start_rx(4294967000u), Status::ok);
+  clock.advance(1000);
+  world.advance_to(clock.now_us());
+  EXPECT_NE(world.a.next_event_us(), Sx1280Model::kNoEvent);
 }
 
 }  // namespace

@@ -128,6 +128,37 @@ TEST(TeamKnowledge, ForgetsATeammateSilentForADayAndIgnoresOldStates) {
   EXPECT_EQ(tk.stats().table_full, 2u);
 }
 
+// A teammate's prediction of us keeps up while it owes an ack or backs off,
+// and a tick long after the last one compares nothing until the bounded
+// catch-up is there (review findings: epochs hundreds of km apart).
+TEST(TeamKnowledge, PredictionsKeepUpThroughAcksBackOffsAndGaps) {
+  TeamKnowledge tk(1);
+  Flight own;
+  tk.on_state(state_at(2, 0, 3000), 0);
+  tk.on_state(state_at(3, 0, -3000), 0);
+  ASSERT_EQ(tk.tick(0, own.at(0), kEnv), Action::broadcast);
+  tk.on_sent(own.at(0), 1, 0);
+  tk.on_ack(2, 1, 0);
+  tk.on_ack(3, 1, 0);
+  SharedState second;
+  for (int t = 1; t <= 200; ++t) {
+    const SharedState now = own.at(t);
+    if (t == 5) {  // broadcast 2: 3 misses it (and its resend)
+      second = now;
+      tk.on_sent(second, 2, 5);
+      tk.on_ack(2, 2, 5);
+    }
+    const Action a = tk.tick(t, now, kEnv);
+    if (a == Action::resend) tk.on_sent(second, 2, t);
+    ASSERT_NE(a, Action::broadcast) << t;  // both predictions are exact: nothing to say
+    ASSERT_LT(tk.worst_prediction_error_m(), 1.0) << t;
+  }
+  EXPECT_NEAR(tk.peer(3)->ours.time_s(), 200.0, 1e-9);
+  // One tick 300 s later: no comparison of mismatched epochs.
+  EXPECT_EQ(tk.tick(500, own.at(500), kEnv), Action::none);
+  EXPECT_LT(tk.worst_prediction_error_m(), 1.0);
+}
+
 // ------------------------------------------------- the thesis' comparison
 
 // One satellite on the high-fidelity truth (EGM96 8x8, Harris-Priester,

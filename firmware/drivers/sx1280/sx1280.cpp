@@ -38,9 +38,10 @@ int ranging_bw_index(Sx1280Bandwidth bw) {
   return -1;
 }
 
-// Preamble length = mant * 2^exp (mant 1..15, exp 0..15), smallest exponent.
+// Preamble length = mant * 2^exp (mant and exp 1..15: hardware-facts §1.4,
+// as RadioLib encodes it), smallest exponent.
 bool encode_preamble(uint16_t symbols, uint8_t& code) {
-  for (uint8_t e = 0; e < 16; ++e) {
+  for (uint8_t e = 1; e < 16; ++e) {
     const uint32_t unit = uint32_t{1} << e;
     if (symbols % unit != 0) break;
     const uint32_t m = symbols / unit;
@@ -284,13 +285,13 @@ Status Sx1280::set_timeout_cmd(uint8_t op, uint32_t timeout_us, bool continuous)
     const uint64_t fine = (uint64_t{timeout_us} * 64 + 999) / 1000;  // 15.625 us steps
     if (fine <= 0xFFFE) {
       count = static_cast<uint32_t>(fine);
-    } else if ((timeout_us + 999) / 1000 <= 0xFFFE) {
+    } else if ((uint64_t{timeout_us} + 999) / 1000 <= 0xFFFE) {  // 64-bit: no wrap near 2^32 us
       base = reg::kPeriodBase1ms;
-      count = (timeout_us + 999) / 1000;
+      count = static_cast<uint32_t>((uint64_t{timeout_us} + 999) / 1000);
     } else {
       base = reg::kPeriodBase4ms;
-      const uint32_t c = (timeout_us + 3999) / 4000;
-      count = c <= 0xFFFE ? c : 0xFFFE;
+      const uint64_t c = (uint64_t{timeout_us} + 3999) / 4000;
+      count = c <= 0xFFFE ? static_cast<uint32_t>(c) : 0xFFFE;
     }
   }
   const uint8_t p[3] = {base, static_cast<uint8_t>(count >> 8), static_cast<uint8_t>(count)};
@@ -412,6 +413,8 @@ Status Sx1280::configure(const Sx1280LoraConfig& cfg) {
 
 Status Sx1280::standby() {
   if (!ready()) return Status::no_device;
+  // Mid-exchange the chip is in ranging mode: back to the LoRa setting.
+  if (state_ == Sx1280State::ranging_master || state_ == Sx1280State::ranging_slave) return abort_ranging();
   state_ = Sx1280State::standby;
   return command1(reg::kSetStandby, reg::kStandbyRc);
 }
@@ -419,6 +422,10 @@ Status Sx1280::standby() {
 Status Sx1280::sleep() {
   if (!ready()) return Status::no_device;
   if (asleep_) return Status::ok;
+  if (state_ == Sx1280State::ranging_master || state_ == Sx1280State::ranging_slave) {
+    const Status r = abort_ranging();  // sleep keeps the configuration: make it the LoRa one
+    if (r != Status::ok) return r;
+  }
   const Status s = command1(reg::kSetSleep, reg::kSleepKeepDataRam);
   if (s != Status::ok) return s;
   asleep_ = true;
