@@ -24,6 +24,15 @@ struct UhfRadioPins {
   hal::GpioPin& dio0;
 };
 
+// The S-band radio's wiring (SX1280, firmware/drivers/sx1280): its SPI
+// device, NRESET (output), BUSY and DIO1 (inputs).
+struct SbandRadioPins {
+  hal::SpiDevice& spi;
+  hal::GpioPin& reset;
+  hal::GpioPin& busy;
+  hal::GpioPin& dio1;
+};
+
 // One device on an I2C bus: the bus and the device's 7-bit address.
 struct I2cDevice {
   hal::I2cBus& bus;
@@ -64,6 +73,10 @@ struct Board {
   hal::GpioPin* gps_enable = nullptr;
   // The GPS receiver's UART (SkyTraq S1216, firmware/drivers/gps). Absent: no fixes.
   hal::Uart* gps_uart = nullptr;
+  // The S-band radio (SX1280). Absent: no crosslink and no ranging. No task
+  // uses it yet; the host board composes it (the simulator's "sx1280"
+  // device answers there), the QEMU and flight boards leave it null.
+  const SbandRadioPins* sband = nullptr;
 };
 
 struct AppConfig {

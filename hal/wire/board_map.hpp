@@ -37,6 +37,14 @@ inline constexpr uint16_t kUhfDio0Pin = 0x0101;
 // EN_GPS (PyCubed PB01): high powers the GPS receiver.
 inline constexpr uint16_t kGpsEnablePin = 0x0102;
 
+// S-band radio (SX1280, the PyCubed v04 second radio slot: CS PB09, RST PB14,
+// BUSY PB07, DIO1 PB06) on the radios' SPI bus 0, chip select 1. NRESET is an
+// output, BUSY and DIO1 are inputs the model drives.
+inline constexpr uint8_t kSbandCs = 1;
+inline constexpr uint16_t kSbandResetPin = 0x0103;
+inline constexpr uint16_t kSbandBusyPin = 0x0104;
+inline constexpr uint16_t kSbandDio1Pin = 0x0105;
+
 // The GPS receiver (SkyTraq S1216) on UART 1, 9600 baud at power-on.
 inline constexpr uint8_t kGpsUart = 1;
 
@@ -44,5 +52,6 @@ inline constexpr uint8_t kGpsUart = 1;
 inline constexpr uint32_t kEventConsoleRx = 1u << 0;
 inline constexpr uint32_t kEventUhfDio0 = 1u << 1;
 inline constexpr uint32_t kEventGpsRx = 1u << 2;
+inline constexpr uint32_t kEventSbandDio1 = 1u << 3;  // hal::kEventShutdown is 1 << 31
 
 }  // namespace hal::wire::board

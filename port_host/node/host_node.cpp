@@ -56,6 +56,13 @@ int run_node_on_fd(int fd) {
   hal::wire::WireSpiDevice log_spi(link, hb::kLogFlashSpiBus, hb::kLogFlashCs);
   hal::wire::WireGpioPin gps_enable(link, hb::kGpsEnablePin, 0);
   hal::wire::WireUart gps_uart(link, hb::kGpsUart, 9600, hb::kEventGpsRx);
+  // The second radio slot: answered by the simulator when the scenario gives
+  // the node an "sx1280" (no_device otherwise).
+  hal::wire::WireSpiDevice sband_spi(link, hb::kRadioSpiBus, hb::kSbandCs);
+  hal::wire::WireGpioPin sband_reset(link, hb::kSbandResetPin, 0);
+  hal::wire::WireGpioPin sband_busy(link, hb::kSbandBusyPin, 0);
+  hal::wire::WireGpioPin sband_dio1(link, hb::kSbandDio1Pin, hb::kEventSbandDio1);
+  const app::SbandRadioPins sband{sband_spi, sband_reset, sband_busy, sband_dio1};
 
   app::AppConfig cfg;
   char name[32] = "host";
@@ -65,7 +72,7 @@ int run_node_on_fd(int fd) {
   const app::Board hw{clock,  power,   console, nvm,  hb::kNvmBootRecordBase, watchdog,
                       reset,  battery, 3873,    &uhf, &nvm,                   hb::kNvmCommandStoreBase,
                       &solar, app::kPyCubedSolarMaPerPinVMilli, &dosimeter, &log_spi, &gps_enable,
-                      &gps_uart};
+                      &gps_uart, &sband};
   auto app = std::make_unique<app::App>(hw, cfg);
   const app::RunOutcome outcome = app->run();
   const int code = link.broken() && !outcome.clean_shutdown ? 6 : outcome.exit_code();

@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "port_host/sim/orbit/frames.hpp"
+#include "port_host/sim/rf/link_budget.hpp"
+#include "port_host/sim/rf/lora_phy.hpp"
 
 namespace swarmsat::sim {
 namespace {
@@ -15,6 +17,13 @@ using nlohmann::json;
 
 constexpr size_t kMaxQueuedTx = 16;
 constexpr double kBenchSpacingM = 10.0;
+constexpr size_t kRangingFrameBytes = 4;  // as the SX1280 model assumes (its address)
+
+bool has_device(const NodeSpec& n, const char* dev) {
+  return std::find(n.devices.begin(), n.devices.end(), dev) != n.devices.end();
+}
+
+uint64_t delay_us(double delay_s) { return static_cast<uint64_t>(std::llround(delay_s * 1e6)); }
 
 std::string to_hex(const std::vector<uint8_t>& b) {
   static const char* d = "0123456789abcdef";
@@ -58,6 +67,24 @@ rf::LoraAirParams station_air(const GroundStationSpec& g) {
 
 }  // namespace
 
+RangingError sband_ranging_error(const SbandFrontEndSpec& s, uint64_t node_seed) {
+  const uint64_t h1 = rf::splitmix64(node_seed ^ 0x5B4D0000A5A5ull);
+  const uint64_t h2 = rf::splitmix64(h1);
+  RangingError e;
+  e.scale = s.has_ranging_scale ? s.ranging_scale : 1.0 + (2.0 * rf::unit_uniform(h1) - 1.0) * 1e-3;
+  e.offset_m = s.has_ranging_offset ? s.ranging_offset_m : (2.0 * rf::unit_uniform(h2) - 1.0) * 20.0;
+  return e;
+}
+
+Sx1280Model::Params sband_model_params(const SbandFrontEndSpec& s, uint64_t node_seed) {
+  Sx1280Model::Params p;
+  p.seed = rf::splitmix64(node_seed ^ 0x5B1D0000C3C3ull);
+  const RangingError e = sband_ranging_error(s, node_seed);
+  p.range_scale = e.scale;
+  p.range_offset_m = e.offset_m;
+  return p;
+}
+
 struct RfWorld::Station {
   GroundStationSpec spec;
   orbit::GroundStation geo;
@@ -77,7 +104,14 @@ RfWorld::RfWorld(const Scenario& s, uint64_t end_us, const std::string& out_dir,
       n_nodes_(s.nodes.size()),
       listen_since_(s.nodes.size(), kNever),
       channel_(s.seed * 0x9E3779B97F4A7C15ull + 0x5F0, [this](rf::NodeId id, uint64_t t) { return position(id, t); },
-               [this](rf::NodeId a, rf::NodeId b, uint64_t t) { return path(a, b, t); }) {
+               [this](rf::NodeId a, rf::NodeId b, uint64_t t) { return path(a, b, t); }),
+      sband_seed_(s.seed * 0x9E3779B97F4A7C15ull + 0x5B0),
+      sband_pa_db_(s.nodes.size(), 0.0),
+      sband_fe_(s.nodes.size()),
+      sband_models_(s.nodes.size(), nullptr),
+      sband_listen_since_(s.nodes.size(), kNever),
+      sband_(sband_seed_, [this](rf::NodeId id, uint64_t t) { return position(id, t); },
+             [this](rf::NodeId a, rf::NodeId b, uint64_t t) { return path(a, b, t); }, rf::ChannelRadio::sx1280) {
   channel_.set_injected_loss(s.rf_injected_loss);
   const double duration_s = static_cast<double>(end_us) / 1e6;
   for (const NodeSpec& n : s.nodes) {
@@ -99,8 +133,13 @@ RfWorld::RfWorld(const Scenario& s, uint64_t end_us, const std::string& out_dir,
     pa_db_.push_back(n.uhf.external_pa_db);
   }
   for (size_t i = 0; i < s.nodes.size(); ++i) {
-    if (std::find(s.nodes[i].devices.begin(), s.nodes[i].devices.end(), "sx1276") == s.nodes[i].devices.end())
-      continue;
+    if (has_device(s.nodes[i], "sx1280")) {
+      const SbandFrontEndSpec& b = s.nodes[i].sband;
+      sband_fe_[i] = {b.antenna_gain_dbi, b.cable_loss_db, b.noise_figure_db};
+      sband_pa_db_[i] = b.external_pa_db;
+      sband_.set_front_end(static_cast<rf::NodeId>(i), sband_fe_[i]);
+    }
+    if (!has_device(s.nodes[i], "sx1276")) continue;
     const UhfFrontEndSpec& u = s.nodes[i].uhf;
     channel_.set_front_end(static_cast<rf::NodeId>(i), {u.antenna_gain_dbi, u.cable_loss_db, u.noise_figure_db});
   }
@@ -153,6 +192,126 @@ void RfWorld::on_rx_state(size_t node, uint64_t at_us, const Sx1276Model::RxStat
   listen_since_[node] = st.listening ? at_us : kNever;
 }
 
+// --- S-band ---------------------------------------------------------------------
+
+void RfWorld::attach_sband(size_t node, Sx1280Model* model) { sband_models_[node] = model; }
+
+void RfWorld::on_sband_tx(size_t node, const Sx1280Model::TxFrame& f) {
+  sband_.start_tx(static_cast<rf::NodeId>(node), f.start_us, f.frequency_hz, f.air, f.power_dbm + sband_pa_db_[node],
+                  f.payload, f.sync_word);
+}
+
+void RfWorld::on_sband_rx_state(size_t node, uint64_t at_us, const Sx1280Model::RxState& st) {
+  // A ranging slave does not demodulate LoRa packets: on the packet channel
+  // it is not listening; ranging requests check sband_listen_since_.
+  sband_.set_rx(static_cast<rf::NodeId>(node), st.frequency_hz, st.spreading_factor, st.bandwidth_hz,
+                st.listening && !st.ranging_slave, at_us);
+  sband_listen_since_[node] = st.listening ? at_us : kNever;
+}
+
+void RfWorld::on_ranging_request(size_t node, const Sx1280Model::RangingRequest& r) {
+  // Every other S-band radio in reach gets the request at its end plus the
+  // propagation delay at that instant; whether it answers is decided then.
+  const orbit::Vec3 pm = position(static_cast<rf::NodeId>(node), r.end_us);
+  for (size_t j = 0; j < n_nodes_; ++j) {
+    if (j == node || sband_models_[j] == nullptr) continue;
+    if (!path(static_cast<rf::NodeId>(node), static_cast<rf::NodeId>(j), r.start_us)) continue;
+    RangingStep e;
+    e.kind = RangingStep::Kind::arrival;
+    e.distance_m = orbit::norm(position(static_cast<rf::NodeId>(j), r.end_us) - pm);
+    e.delay_s = rf::propagation_delay_s(e.distance_m);
+    e.at_us = r.end_us + delay_us(e.delay_s);
+    e.seq = ranging_seq_++;
+    e.master = node;
+    e.slave = j;
+    e.request = r;
+    ranging_.push_back(e);
+  }
+}
+
+uint64_t RfWorld::next_sband_event_us() const {
+  uint64_t t = sband_.next_event_us();
+  for (const RangingStep& e : ranging_) t = std::min(t, e.at_us);
+  return t;
+}
+
+bool RfWorld::ranging_involves(size_t node) const {
+  return std::any_of(ranging_.begin(), ranging_.end(),
+                     [node](const RangingStep& e) { return e.master == node || e.slave == node; });
+}
+
+bool RfWorld::ranging_leg(size_t tx, size_t rx, double power_dbm, const rf::LoraAirParams& air, double frequency_hz,
+                          double distance_m, uint64_t draw, double& rssi, double& snr) const {
+  const rf::RadioFrontEnd& t = sband_fe_[tx];
+  const rf::RadioFrontEnd& r = sband_fe_[rx];
+  const rf::LinkEnds ends{power_dbm, t.antenna_gain_dbi, t.cable_loss_db, r.antenna_gain_dbi, r.cable_loss_db};
+  rssi = rf::received_power_dbm(ends, distance_m, frequency_hz);
+  snr = rf::snr_db(rssi, rf::noise_floor_dbm(air.bandwidth_hz, r.noise_figure_db));
+  const double margin = rf::lora_margin_db(air.spreading_factor, rssi, snr,
+                                           rf::sx1280_sensitivity_dbm(air.spreading_factor, air.bandwidth_hz));
+  if (margin < -rf::RfChannel::kDetectMarginDb) return false;
+  const double per = rf::lora_packet_error_probability(margin, kRangingFrameBytes);
+  return rf::lora_packet_survives(per, rf::unit_uniform(rf::splitmix64(sband_seed_ ^ rf::splitmix64(draw))));
+}
+
+void RfWorld::ranging_arrival(const RangingStep& e) {
+  Sx1280Model* slave = sband_models_[e.slave];
+  const Sx1280Model::RangingRequest& r = e.request;
+  // Listening (as a ranging slave, the model checks the settings) since
+  // before the request's preamble arrived.
+  const uint64_t since = sband_listen_since_[e.slave];
+  if (since == kNever || since > r.start_us + delay_us(e.delay_s)) return;
+  const uint64_t key = (uint64_t{e.master} << 48) ^ (uint64_t{e.slave} << 32) ^ r.exchange;
+  double rssi_s = 0, snr_s = 0;
+  if (!ranging_leg(e.master, e.slave, r.power_dbm + sband_pa_db_[e.master], r.air, r.frequency_hz, e.distance_m,
+                   key << 1, rssi_s, snr_s))
+    return;
+  ++ranging_heard_;
+  if (slave->ranging_request_arrived(e.at_us, r, snr_s, rssi_s) != Sx1280Model::SlaveOutcome::answered) return;
+  RangingStep a = e;
+  a.kind = RangingStep::Kind::answer;
+  a.snr_slave_db = snr_s;
+  if (!ranging_leg(e.slave, e.master, slave->tx_power_dbm() + sband_pa_db_[e.slave], r.air, r.frequency_hz,
+                   e.distance_m, (key << 1) | 1, a.rssi_master_dbm, a.snr_master_db))
+    return;  // the response is lost: the master times out
+  a.at_us = slave->last_response_end_us() + delay_us(e.delay_s);
+  a.seq = ranging_seq_++;
+  ranging_.push_back(a);
+}
+
+void RfWorld::ranging_answer(const RangingStep& e) {
+  // Several slaves answering one request: the master hears the strongest
+  // only when it is kCaptureDb above every other one (at its own time).
+  std::vector<RangingStep> all{e};
+  std::erase_if(ranging_, [&](const RangingStep& o) {
+    const bool same = o.kind == RangingStep::Kind::answer && o.master == e.master &&
+                      o.request.exchange == e.request.exchange;
+    if (same) all.push_back(o);
+    return same;
+  });
+  if (all.size() > 1) {
+    std::sort(all.begin(), all.end(),
+              [](const RangingStep& x, const RangingStep& y) { return x.rssi_master_dbm > y.rssi_master_dbm; });
+    if (all[0].rssi_master_dbm - all[1].rssi_master_dbm < rf::RfChannel::kCaptureDb) {
+      ++ranging_collisions_;
+      log_(e.at_us, e.master, names_[e.master], "radio",
+           "ranging collision responses=" + std::to_string(all.size()));
+      return;
+    }
+    if (all[0].slave != e.slave) {
+      ranging_.push_back(all[0]);
+      return;
+    }
+  }
+  Sx1280Model* master = sband_models_[e.master];
+  const bool ok = master->ranging_answer(
+      e.at_us, {e.distance_m, e.snr_master_db, e.snr_slave_db, e.rssi_master_dbm, 0.0});
+  log_(e.at_us, e.master, names_[e.master], "radio",
+       "ranging " + std::string(ok ? "result" : "late") + " slave=" + names_[e.slave] +
+           " distance_m=" + fmt(e.distance_m, 1) + (ok ? " measured_m=" + fmt(master->last_measured_m(), 1) : "") +
+           " snr_m_db=" + fmt(e.snr_master_db, 1) + " snr_s_db=" + fmt(e.snr_slave_db, 1));
+}
+
 void RfWorld::start() {
   for (auto& sp : stations_) {
     Station& st = *sp;
@@ -196,16 +355,18 @@ void RfWorld::connect_late(Station& st, uint64_t t_us) {
                    t_us);
 }
 
-uint64_t RfWorld::next_event_us() const {
+uint64_t RfWorld::uhf_next_event_us() const {
   uint64_t t = channel_.next_event_us();
   for (const auto& st : stations_) t = std::min(t, st->next_tick_us);
   return t;
 }
 
+uint64_t RfWorld::next_event_us() const { return std::min(uhf_next_event_us(), next_sband_event_us()); }
+
 uint64_t RfWorld::stations_earliest_us() const {
   // A station transmits only when its tool answers a message: a hello (at
   // a reception or tick), a reception, a tick.
-  return stations_.empty() ? kNever : next_event_us();
+  return stations_.empty() ? kNever : uhf_next_event_us();
 }
 
 std::vector<SatDelivery> RfWorld::advance_to(uint64_t t_us) {
@@ -233,6 +394,24 @@ std::vector<SatDelivery> RfWorld::advance_to(uint64_t t_us) {
            "rx uhf not_listening from=" + stations_[p.tx_node - n_nodes_]->spec.name +
                " bytes=" + std::to_string(p.payload.size()));
   });
+  // S-band: packets for the Simulator to deliver; ranging steps straight into
+  // the models, in time order (an arrival adds an answer, maybe before t).
+  sband_.advance_to(t_us, [&](rf::NodeId rx, const rf::RfPacket& p, double rssi, double snr, bool ok,
+                              const rf::RxInfo& info) {
+    out.push_back({rx, info.at_us, p.payload, p.sync_word, rssi, snr, ok, names_[p.tx_node], true});
+  });
+  for (;;) {
+    auto next = std::min_element(ranging_.begin(), ranging_.end(), [](const RangingStep& a, const RangingStep& b) {
+      return a.at_us != b.at_us ? a.at_us < b.at_us : a.seq < b.seq;
+    });
+    if (next == ranging_.end() || next->at_us > t_us) break;
+    const RangingStep e = *next;
+    ranging_.erase(next);
+    if (e.kind == RangingStep::Kind::arrival)
+      ranging_arrival(e);
+    else
+      ranging_answer(e);
+  }
   // Tool exchanges after the channel is done: a station's answer is a new
   // transmission, which the channel takes only between advances.
   for (StationRx& h : heard) station_rx(*h.st, h.packet, h.rssi, h.snr, h.crc_ok, h.at_us);

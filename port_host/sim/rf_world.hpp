@@ -1,9 +1,13 @@
 // The radio world of a run: where every node is (truth orbits, ground sites,
 // the bench), who can see whom (Earth blockage, elevation masks), the shared
-// RF channel, and the ground stations with their operator sockets.
+// RF channels, and the ground stations with their operator sockets.
 // The Simulator feeds it the satellites' transmissions and receiver states
-// from their SX1276 models and asks it what arrives when; docs/rf-channel.md
-// has the synchronisation argument the Simulator's horizons rely on.
+// from their SX1276 models (UHF) and SX1280 models (S-band) and asks it what
+// arrives when; docs/rf-channel.md has the synchronisation argument the
+// Simulator's horizons rely on. The two bands are separate channels: they
+// never interfere, and ground stations are on UHF only. S-band ranging
+// exchanges are carried here too (the slave's answer and the master's
+// result are put into the models directly, at their arrival times).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -12,6 +16,7 @@
 #include <vector>
 
 #include "port_host/sim/devices/sx1276_model.hpp"
+#include "port_host/sim/devices/sx1280_model.hpp"
 #include "port_host/sim/ground_tool_link.hpp"
 #include "port_host/sim/orbit/ephemeris.hpp"
 #include "port_host/sim/orbit/ground_station.hpp"
@@ -25,11 +30,23 @@ struct SatDelivery {
   size_t node = 0;
   uint64_t at_us = 0;
   std::vector<uint8_t> payload;
-  uint8_t sync_word = 0x12;
+  uint16_t sync_word = 0x12;
   double rssi_dbm = 0, snr_db = 0;
   bool crc_ok = true;
   std::string from;
+  bool sband = false;  // for the node's SX1280 (else its SX1276)
 };
+
+// A unit's ranging error (Sx1280Model::Params range_scale / range_offset_m):
+// the scenario's sband.ranging_scale / ranging_offset_m where given, else a
+// draw from the node's seed: scale 1 + U(-1e-3, 1e-3), offset U(-20, 20) m.
+struct RangingError {
+  double scale = 1.0, offset_m = 0.0;
+};
+RangingError sband_ranging_error(const SbandFrontEndSpec& s, uint64_t node_seed);
+
+// The SX1280 model's parameters for a node (seed, ranging error).
+Sx1280Model::Params sband_model_params(const SbandFrontEndSpec& s, uint64_t node_seed);
 
 struct StationSummary {
   std::string name;
@@ -52,6 +69,26 @@ class RfWorld {
   void on_rx_state(size_t node, uint64_t at_us, const Sx1276Model::RxState& st);
   // Since when the node's radio has listened without a change, or kNever.
   uint64_t listening_since(size_t node) const { return listen_since_[node]; }
+
+  // S-band (SX1280): a node's model (owned by the caller) must be attached
+  // before the run so ranging requests can reach it; its transmissions,
+  // receiver states and ranging requests come through these.
+  void attach_sband(size_t node, Sx1280Model* model);
+  void on_sband_tx(size_t node, const Sx1280Model::TxFrame& f);
+  void on_sband_rx_state(size_t node, uint64_t at_us, const Sx1280Model::RxState& st);
+  void on_ranging_request(size_t node, const Sx1280Model::RangingRequest& r);
+  // Since when the node's SX1280 has listened (LoRa or as a ranging slave)
+  // without a change, or kNever.
+  uint64_t sband_listening_since(size_t node) const { return sband_listen_since_[node]; }
+  // Earliest S-band packet reception or ranging step, or kNever.
+  uint64_t next_sband_event_us() const;
+  // A ranging exchange the node is in (master or slave) is under way here.
+  bool ranging_involves(size_t node) const;
+  const rf::RfChannel& sband_channel() const { return sband_; }
+  // Ranging exchanges: requests that reached a slave's antenna within the
+  // link budget, responses lost to collisions between slaves.
+  uint64_t ranging_heard() const { return ranging_heard_; }
+  uint64_t ranging_collisions() const { return ranging_collisions_; }
 
   // Ground stations: sockets, required tools, hello. Throws on setup failure.
   void start();
@@ -94,6 +131,25 @@ class RfWorld {
   void station_exchange(Station& st, const nlohmann::json& msg, uint64_t t_us);
   void station_send(Station& st, const GroundToolLink::TxRequest& tx, uint64_t t_us);
   void connect_late(Station& st, uint64_t t_us);
+  // A ranging request on its way to a slave (arrival), or the slave's
+  // response on its way to the master (answer).
+  struct RangingStep {
+    enum class Kind : uint8_t { arrival, answer } kind = Kind::arrival;
+    uint64_t at_us = 0;
+    uint64_t seq = 0;  // order of creation: ties at one time go in this order
+    size_t master = 0, slave = 0;
+    Sx1280Model::RangingRequest request;
+    double distance_m = 0, delay_s = 0;
+    double snr_slave_db = 0;                     // answer: the request at the slave
+    double snr_master_db = 0, rssi_master_dbm = 0;  // answer: the response at the master
+  };
+  void ranging_arrival(const RangingStep& e);
+  void ranging_answer(const RangingStep& e);
+  // One leg of a ranging exchange between two nodes: received power and SNR
+  // at `rx`, and whether the leg survives (detection, the PER draw).
+  bool ranging_leg(size_t tx, size_t rx, double power_dbm, const rf::LoraAirParams& air, double frequency_hz,
+                   double distance_m, uint64_t draw, double& rssi, double& snr) const;
+  uint64_t uhf_next_event_us() const;
 
   double epoch_jd_;
   uint64_t end_us_;
@@ -106,6 +162,16 @@ class RfWorld {
   std::vector<uint64_t> listen_since_;
   std::vector<std::unique_ptr<Station>> stations_;
   rf::RfChannel channel_;
+  // S-band
+  uint64_t sband_seed_;
+  std::vector<double> sband_pa_db_;
+  std::vector<rf::RadioFrontEnd> sband_fe_;
+  std::vector<Sx1280Model*> sband_models_;
+  std::vector<uint64_t> sband_listen_since_;
+  std::vector<RangingStep> ranging_;  // pending, any order
+  uint64_t ranging_seq_ = 0;
+  uint64_t ranging_heard_ = 0, ranging_collisions_ = 0;
+  rf::RfChannel sband_;
 };
 
 }  // namespace swarmsat::sim

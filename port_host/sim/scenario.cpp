@@ -87,6 +87,22 @@ UhfFrontEndSpec parse_uhf(const json& o, const std::string& origin, const std::s
   return s;
 }
 
+SbandFrontEndSpec parse_sband(const json& o, const std::string& origin, const std::string& where) {
+  only_keys(o, {"antenna_gain_dbi", "cable_loss_db", "noise_figure_db", "external_pa_db", "ranging_scale",
+                "ranging_offset_m"},
+            origin, where);
+  SbandFrontEndSpec s;
+  s.antenna_gain_dbi = number(o, "antenna_gain_dbi", s.antenna_gain_dbi, -30, 40, origin, where);
+  s.cable_loss_db = number(o, "cable_loss_db", s.cable_loss_db, 0, 30, origin, where);
+  s.noise_figure_db = number(o, "noise_figure_db", s.noise_figure_db, 0, 30, origin, where);
+  s.external_pa_db = number(o, "external_pa_db", s.external_pa_db, 0, 30, origin, where);
+  s.has_ranging_scale = o.contains("ranging_scale");
+  s.ranging_scale = number(o, "ranging_scale", s.ranging_scale, 0.9, 1.1, origin, where);
+  s.has_ranging_offset = o.contains("ranging_offset_m");
+  s.ranging_offset_m = number(o, "ranging_offset_m", s.ranging_offset_m, -1000, 1000, origin, where);
+  return s;
+}
+
 GpsSpec parse_gps(const json& o, const std::string& origin, const std::string& where) {
   only_keys(o, {"pos_sigma_m", "vel_sigma_mps", "ttff_s", "cocom_limits", "latency_s", "outages"}, origin, where);
   GpsSpec g;
@@ -238,13 +254,20 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
       if (!n.at("devices").is_array()) fail(origin, where + ".devices must be an array");
       for (const json& d : n.at("devices")) {
         const std::string dev = d.get<std::string>();
-        if (dev != "sx1276" && dev != "dosimeter" && dev != "spi_nor" && dev != "gps")
-          fail(origin, where + ".devices: unknown device '" + dev + "' (sx1276, dosimeter, spi_nor, gps)");
+        if (dev != "sx1276" && dev != "sx1280" && dev != "dosimeter" && dev != "spi_nor" && dev != "gps")
+          fail(origin, where + ".devices: unknown device '" + dev + "' (sx1276, sx1280, dosimeter, spi_nor, gps)");
+        if (std::find(spec.devices.begin(), spec.devices.end(), dev) != spec.devices.end())
+          fail(origin, where + ".devices: '" + dev + "' repeats");
         spec.devices.push_back(dev);
       }
     }
     if (n.contains("orbit")) spec.orbit = parse_orbit(n.at("orbit"), origin, where + ".orbit");
     if (n.contains("uhf")) spec.uhf = parse_uhf(n.at("uhf"), origin, where + ".uhf");
+    if (n.contains("sband")) {
+      if (std::find(spec.devices.begin(), spec.devices.end(), "sx1280") == spec.devices.end())
+        fail(origin, where + ".sband: the node has no device \"sx1280\"");
+      spec.sband = parse_sband(n.at("sband"), origin, where + ".sband");
+    }
     if (n.contains("gps")) {
       if (std::find(spec.devices.begin(), spec.devices.end(), "gps") == spec.devices.end())
         fail(origin, where + ".gps: the node has no device \"gps\"");
@@ -259,7 +282,7 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
     }
     for (auto it = n.begin(); it != n.end(); ++it) {
       static const std::set<std::string> node_keys = {"name",    "kind",  "elf", "battery_v", "config",
-                                                      "devices", "orbit", "uhf", "gps",   "power"};
+                                                      "devices", "orbit", "uhf", "sband", "gps", "power"};
       if (!node_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
     }
     s.nodes.push_back(std::move(spec));

@@ -41,6 +41,23 @@ struct UhfFrontEndSpec {
   double external_pa_db = 0;
 };
 
+// The S-band radio (SX1280, scenario device "sx1280") on a satellite:
+// antenna, cables, an external PA after the chip (V-R3x: 0.5 W = +27 dBm out
+// of the chip's +13 dBm, so 14 dB), the receiver's noise figure, and the
+// unit's ranging error (the master's raw result is scale * d + offset +
+// noise; docs/sx1280.md). Unset ranging fields are drawn per unit from the
+// node's seed (docs/scenarios.md): scale 1 + U(-1e-3, 1e-3), offset
+// U(-20, 20) m, so a calibration has something to find.
+struct SbandFrontEndSpec {
+  double antenna_gain_dbi = 2;  // a patch
+  double cable_loss_db = 0.5;
+  double noise_figure_db = 6;
+  double external_pa_db = 14;
+  bool has_ranging_scale = false, has_ranging_offset = false;
+  double ranging_scale = 1.0;
+  double ranging_offset_m = 0.0;
+};
+
 // The GPS receiver model's settings (scenario node field "gps",
 // docs/gps-model.md): noise per ECEF axis, time to first fix, the standard
 // firmware's COCOM limits, and outages as [from, to) simulated seconds.
@@ -59,9 +76,10 @@ struct NodeSpec {
   std::string elf;            // qemu: the image (default: --qemu-elf)
   std::map<std::string, std::string> config;  // passed to the node in HELLO_ACK
   double battery_v = 7.6;     // fixed for now; the power model arrives later
-  std::vector<std::string> devices;  // models on the node's buses: "sx1276"
+  std::vector<std::string> devices;  // models on the node's buses: "sx1276", "sx1280", ...
   OrbitSpec orbit;
   UhfFrontEndSpec uhf;
+  SbandFrontEndSpec sband;  // used with the device "sx1280"
   GpsSpec gps;  // used with the device "gps"
   // The power model (docs/power-model.md); absent: the battery is fixed at
   // battery_v and nothing is charged or drawn.

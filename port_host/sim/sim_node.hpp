@@ -17,6 +17,7 @@
 #include "port_host/sim/devices/dosimeter_model.hpp"
 #include "port_host/sim/devices/spi_nor_model.hpp"
 #include "port_host/sim/devices/sx1276_model.hpp"
+#include "port_host/sim/devices/sx1280_model.hpp"
 #include "port_host/sim/power/power_model.hpp"
 #include "port_host/sim/simulator.hpp"
 
@@ -95,6 +96,7 @@ struct Simulator::Node {
   std::unique_ptr<StorageDevice> nvm;
   DeviceRegistry devices;  // SPI and I2C models, by bus and chip select / address
   Sx1276Model* uhf = nullptr;  // owned by `devices` when the scenario gives one
+  Sx1280Model* sband = nullptr;  // the S-band radio (scenario device "sx1280"), likewise
   SpiNorModel* log_flash = nullptr;  // the flight log's flash, likewise
   std::map<uint8_t, uint32_t> adc_mv;
   std::map<uint8_t, std::vector<uint8_t>> uart_rx;  // bytes waiting for the next WAKE

@@ -35,7 +35,8 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
   bool world = !scenario_.ground_stations.empty();
   for (const NodeSpec& spec : scenario_.nodes)
     world = world || spec.orbit.present || spec.has_power ||
-            std::find(spec.devices.begin(), spec.devices.end(), "sx1276") != spec.devices.end();
+            std::find(spec.devices.begin(), spec.devices.end(), "sx1276") != spec.devices.end() ||
+            std::find(spec.devices.begin(), spec.devices.end(), "sx1280") != spec.devices.end();
   if (world)
     rf_ = std::make_unique<RfWorld>(scenario_, end_us_, opt_.out_dir,
                                     [this](uint64_t t, size_t index, const std::string& who, const std::string& kind,
@@ -70,6 +71,7 @@ Simulator::Simulator(Scenario scenario, SimOptions options)
     n->sum.kind = n->spec.kind;
     for (const std::string& dev : n->spec.devices)
       if (dev == "sx1276") attach_uhf_radio(*n);
+      else if (dev == "sx1280") attach_sband_radio(*n);
       else if (dev == "dosimeter") attach_dosimeter(*n);
       else if (dev == "spi_nor") attach_log_flash(*n);
       else if (dev == "gps") attach_gps(*n);
@@ -192,6 +194,47 @@ void Simulator::attach_uhf_radio(Node& n) {
   n.devices.attach_spi(hb::kRadioSpiBus, hb::kUhfCs, std::move(model));
 }
 
+// The SX1280 in the second radio slot (docs/sx1280.md, "Integration"): SPI
+// bus 0 CS 1, NRESET an output of the node, BUSY and DIO1 inputs; its
+// packets and ranging exchanges go through the RF world's S-band channel.
+void Simulator::attach_sband_radio(Node& n) {
+  namespace hb = hal::wire::board;
+  auto model = std::make_unique<Sx1280Model>(sband_model_params(n.spec.sband, n.seed));
+  n.sband = model.get();
+  n.sum.has_sband = true;
+  Node* raw = &n;
+  model->set_busy_listener([raw](uint64_t, bool level) {
+    raw->pending |= raw->gpio.drive_input(hb::kSbandBusyPin, level);
+  });
+  model->set_dio1_listener([raw](uint64_t, bool level) {
+    raw->pending |= raw->gpio.drive_input(hb::kSbandDio1Pin, level);
+  });
+  model->set_tx_listener([this, raw](const Sx1280Model::TxFrame& f) {
+    ++raw->sum.sband_tx;
+    log_.add(f.start_us, raw->index, raw->spec.name, "radio",
+             "tx sband freq_hz=" + std::to_string(f.frequency_hz) + " bytes=" + std::to_string(f.payload.size()) +
+                 " toa_us=" + std::to_string(f.end_us - f.start_us));
+    rf_->on_sband_tx(raw->index, f);
+  });
+  model->set_ranging_request_listener([this, raw](const Sx1280Model::RangingRequest& r) {
+    ++raw->sum.ranging_requests;
+    log_.add(r.start_us, raw->index, raw->spec.name, "radio",
+             "tx sband ranging_request sf=" + std::to_string(r.air.spreading_factor) +
+                 " bw_hz=" + std::to_string(static_cast<uint32_t>(r.air.bandwidth_hz)));
+    rf_->on_ranging_request(raw->index, r);
+  });
+  model->set_rx_listener([this, raw](uint64_t at_us, const Sx1280Model::RxState& st) {
+    rf_->on_sband_rx_state(raw->index, at_us, st);
+  });
+  model->set_mode_listener([this, raw](uint64_t at_us) { set_sband_load(*raw, at_us); });
+  n.gpio.mark_model_driven(hb::kSbandBusyPin);
+  n.gpio.mark_model_driven(hb::kSbandDio1Pin);
+  n.gpio.on_write(hb::kSbandResetPin, [raw](bool level) { raw->sband->set_reset_line(raw->local_us, level); });
+  rf_->attach_sband(n.index, model.get());
+  n.devices.add_timed(*model);
+  n.devices.attach_spi(hb::kRadioSpiBus, hb::kSbandCs, std::move(model));
+}
+
 uint64_t Simulator::horizon(const Node& n) const {
   // Nothing outside a node can reach it yet (no shared devices such as a
   // radio channel exist), so a node may run ahead of the common clock up to
@@ -219,6 +262,22 @@ uint64_t Simulator::horizon(const Node& n) const {
         if (k.get() != &n && k->uhf) others = std::min(others, radio_base_us(*k));
       uint64_t bound = rf_->next_reception_us();
       if (others != kNever) bound = std::min(bound, std::max(since, others) + rf::RfChannel::min_lookahead_us());
+      h = std::min(h, bound);
+    }
+  }
+  // The same on S-band, and a ranging exchange the node is in must meet it
+  // in lockstep: the slave's response and the master's result are put into
+  // the models at their arrival times.
+  if (rf_ && n.sband) {
+    if (rf_->ranging_involves(n.index)) h = std::min(h, rf_->next_sband_event_us());
+    const uint64_t since = rf_->sband_listening_since(n.index);
+    if (since != RfWorld::kNever) {
+      uint64_t others = kNever;
+      for (const auto& k : nodes_)
+        if (k.get() != &n && k->sband) others = std::min(others, radio_base_us(*k));
+      uint64_t bound = rf_->next_sband_event_us();
+      if (others != kNever)
+        bound = std::min(bound, std::max(since, others) + rf::RfChannel::min_lookahead_us(rf::ChannelRadio::sx1280));
       h = std::min(h, bound);
     }
   }
@@ -263,6 +322,21 @@ void Simulator::set_radio_load(Node& n, uint64_t t_us) {
   n.power->loads().set_sx1276(st, n.uhf->tx_power_dbm());
 }
 
+void Simulator::set_sband_load(Node& n, uint64_t t_us) {
+  if (!n.power || !n.sband) return;
+  advance_power(n, t_us);
+  using power::RadioState;
+  RadioState st = RadioState::standby;
+  switch (n.sband->mode()) {
+    case Sx1280Model::Mode::sleep: st = RadioState::sleep; break;
+    case Sx1280Model::Mode::tx: st = RadioState::tx; break;
+    case Sx1280Model::Mode::rx: st = RadioState::rx; break;
+    default: st = RadioState::standby; break;
+  }
+  if (n.sband->in_reset()) st = RadioState::sleep;
+  n.power->loads().set_sx1280(st, n.sband->tx_power_dbm());
+}
+
 uint64_t Simulator::radio_base_us(const Node& k) const {
   // The earliest time node k could start a transmission on its own.
   uint64_t t = kNever;
@@ -276,6 +350,7 @@ uint64_t Simulator::radio_base_us(const Node& k) const {
       t = std::min(t, k.devices.next_event_us());
       if (k.wdt_started) t = std::min(t, k.wdt_last_kick + k.wdt_timeout_us);
       t = std::min(t, rf_->next_reception_us());  // a packet may wake it
+      if (k.sband) t = std::min(t, rf_->next_sband_event_us());
       break;
   }
   for (size_t i = next_fault_; i < scenario_.faults.size(); ++i)
@@ -289,6 +364,10 @@ uint64_t Simulator::radio_base_us(const Node& k) const {
 void Simulator::deliver_rf() {
   for (SatDelivery& d : rf_->advance_to(now_us_)) {
     Node& n = *nodes_[d.node];
+    if (d.sband) {
+      deliver_sband(n, d);
+      continue;
+    }
     if (!n.uhf || n.state == Node::State::off || n.state == Node::State::finished) continue;
     const std::string what = "from=" + d.from + " bytes=" + std::to_string(d.payload.size());
     if (n.uhf->reg(0x39) != d.sync_word) {  // RegSyncWord: the chip would not report it
@@ -306,6 +385,25 @@ void Simulator::deliver_rf() {
                   d.crc_ok ? "ok" : "error");
     log_.add(d.at_us, n.index, n.spec.name, "radio", "rx uhf " + what + buf);
   }
+}
+
+void Simulator::deliver_sband(Node& n, const SatDelivery& d) {
+  if (!n.sband || n.state == Node::State::off || n.state == Node::State::finished) return;
+  const std::string what = "from=" + d.from + " bytes=" + std::to_string(d.payload.size());
+  const uint16_t sync = static_cast<uint16_t>((n.sband->reg(0x0944) << 8) | n.sband->reg(0x0945));
+  if (sync != d.sync_word) {  // the chip would not report it
+    log_.add(d.at_us, n.index, n.spec.name, "radio", "rx sband ignored sync_word " + what);
+    return;
+  }
+  if (!n.sband->deliver(d.at_us, d.payload, d.rssi_dbm, d.snr_db, d.crc_ok)) {
+    ++n.sum.sband_missed;
+    return;
+  }
+  ++n.sum.sband_rx;
+  if (!d.crc_ok) ++n.sum.sband_rx_crc_errors;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, " rssi_dbm=%.1f snr_db=%.1f crc=%s", d.rssi_dbm, d.snr_db, d.crc_ok ? "ok" : "error");
+  log_.add(d.at_us, n.index, n.spec.name, "radio", "rx sband " + what + buf);
 }
 
 void Simulator::log(const Node& n, const std::string& kind, const std::string& text) {
@@ -350,6 +448,7 @@ void Simulator::apply_faults() {
 // mid-operation, its loads go to zero.
 void Simulator::power_off(Node& n, uint64_t back_on_at) {
   if (n.uhf) n.uhf->set_reset_line(n.local_us, false);
+  if (n.sband) n.sband->set_reset_line(n.local_us, false);
   // A latched-up device is power-cycled with the board.
   n.devices.for_each_i2c_bus([](I2cBusModel& bus) { bus.clear_sda_fault(); });
   if (n.log_flash) n.log_flash->cut_power_at(n.local_us, SpiNorCutMode::scatter);
@@ -503,8 +602,12 @@ const SimSummary& Simulator::run() {
     const rf::RfChannel& c = rf_->channel();
     summary_.rf = {c.transmissions(), c.receptions_ok(), c.receptions_crc_error(), c.lost_collision(),
                    c.lost_half_duplex(), c.lost_injected()};
-    for (auto& np : nodes_)
+    for (auto& np : nodes_) {
       np->sum.radio_not_listening = static_cast<uint32_t>(c.not_listening(static_cast<rf::NodeId>(np->index)));
+      np->sum.sband_not_listening =
+          static_cast<uint32_t>(rf_->sband_channel().not_listening(static_cast<rf::NodeId>(np->index)));
+      if (np->sband) np->sum.ranging_answered = np->sband->ranging_results();
+    }
   }
   for (auto& np : nodes_) {
     Node& n = *np;

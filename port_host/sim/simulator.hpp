@@ -71,6 +71,13 @@ struct NodeSummary {
   uint32_t radio_rx_crc_errors = 0;
   uint32_t radio_missed = 0;  // reached the chip while it could not take it
   uint32_t radio_not_listening = 0;  // in reach while the radio was not listening (channel)
+  // The S-band radio (scenario device "sx1280"): packets sent, put into the
+  // chip (of them with CRC errors), ranging requests sent as master and
+  // results the master got (a request nobody answered times out).
+  bool has_sband = false;
+  uint32_t sband_tx = 0, sband_rx = 0, sband_rx_crc_errors = 0, sband_missed = 0;
+  uint32_t sband_not_listening = 0;
+  uint32_t ranging_requests = 0, ranging_answered = 0;
   // I2C buses (the bus models): transactions that found SDA held low, and
   // the backend's recovery attempts and successes.
   uint64_t i2c_stuck = 0, i2c_recovery_attempts = 0, i2c_recoveries = 0;
@@ -141,6 +148,8 @@ class Simulator {
   uint64_t next_time() const;
   uint64_t horizon(const Node& n) const;
   void attach_uhf_radio(Node& n);
+  void attach_sband_radio(Node& n);
+  void deliver_sband(Node& n, const SatDelivery& d);
   void attach_dosimeter(Node& n);
   void attach_log_flash(Node& n);
   void write_flash_images();
@@ -149,6 +158,7 @@ class Simulator {
   uint64_t radio_base_us(const Node& k) const;
   void advance_power(Node& n, uint64_t t_us);
   void set_radio_load(Node& n, uint64_t t_us);
+  void set_sband_load(Node& n, uint64_t t_us);
   void write_power_plot() const;
   void write_nav_plot() const;
   void deliver_rf();

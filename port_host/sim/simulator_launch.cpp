@@ -31,6 +31,7 @@ void Simulator::launch(Node& n, hal::ResetCause cause) {
     advance_power(n, n.local_us);
     n.power->loads().power_on_defaults();
     if (n.uhf) set_radio_load(n, n.local_us);
+    if (n.sband) set_sband_load(n, n.local_us);
   }
   if (n.spec.kind == "qemu") {
     launch_qemu(n);

@@ -212,9 +212,34 @@ void Simulator::handle(Node& n, const FrameView& f) {
         }
         return false;
       };
-      // No model drives a pin on its own yet, so a pin that does not match
-      // now cannot change before the timeout: answer at once when the node's
-      // horizon covers it.
+      // A pin a model drives on its own (the SX1280's BUSY and DIO1) changes
+      // only at the node's device events: step through them up to the
+      // horizon; past it the node waits for the clock. Any other pin cannot
+      // change before the timeout: answer at once when the horizon covers it.
+      if (n.gpio.model_driven(pin)) {
+        auto cursor = std::make_shared<uint64_t>(n.local_us);
+        auto step = [&n, check, deadline, cursor](uint64_t limit) {
+          if (check(*cursor)) return true;
+          for (int guard = 0; guard < 100000 && *cursor < std::min(deadline, limit); ++guard) {
+            *cursor = std::max(*cursor + 1, std::min({n.devices.next_event_us(), deadline, limit}));
+            n.devices.advance_to(*cursor);
+            if (check(*cursor)) return true;
+          }
+          return false;
+        };
+        if (!step(n.horizon_us)) {
+          auto next = [&n, deadline, cursor] {
+            return std::min(deadline, std::max(*cursor + 1, n.devices.next_event_us()));
+          };
+          n.blocked = Blocked{next(), [step, next, &n](uint64_t now) {
+                                const bool done = step(now);
+                                if (!done) n.blocked.next_check = next();
+                                return done;
+                              }};
+          n.state = Node::State::blocked;
+        }
+        break;
+      }
       if (!check(n.local_us) && !(deadline <= n.horizon_us && check(deadline))) {
         n.blocked = Blocked{deadline, check};
         n.state = Node::State::blocked;

@@ -55,6 +55,15 @@ std::string format_summary(const SimSummary& s) {
       o << buf;
     }
   for (const NodeSummary& n : s.nodes)
+    if (n.has_sband) {
+      std::snprintf(buf, sizeof(buf),
+                    "%-12s sband_tx %u, sband_rx %u (crc errors %u), in reach while not listening %u, "
+                    "ranging %u requests, %u answered\n",
+                    n.name.c_str(), n.sband_tx, n.sband_rx, n.sband_rx_crc_errors,
+                    n.sband_not_listening + n.sband_missed, n.ranging_requests, n.ranging_answered);
+      o << buf;
+    }
+  for (const NodeSummary& n : s.nodes)
     if (n.has_power) {
       std::snprintf(buf, sizeof(buf),
                     "%-12s battery %.2f V at the end (min %.2f V), charge %.0f%%, low-power entries %u, "
@@ -128,6 +137,15 @@ std::string summary_json(const SimSummary& s) {
     jn["i2c_stuck"] = n.i2c_stuck;
     jn["i2c_recovery_attempts"] = n.i2c_recovery_attempts;
     jn["i2c_recoveries"] = n.i2c_recoveries;
+    if (n.has_sband) {
+      jn["sband_tx"] = n.sband_tx;
+      jn["sband_rx"] = n.sband_rx;
+      jn["sband_rx_crc_errors"] = n.sband_rx_crc_errors;
+      jn["sband_missed"] = n.sband_missed;
+      jn["sband_not_listening"] = n.sband_not_listening;
+      jn["ranging_requests"] = n.ranging_requests;
+      jn["ranging_answered"] = n.ranging_answered;
+    }
     if (n.has_gps) {
       jn["gps_epochs"] = n.gps_epochs;
       jn["gps_fixes"] = n.gps_fixes;

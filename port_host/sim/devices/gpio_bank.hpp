@@ -48,6 +48,10 @@ class GpioBank {
     const bool hit = p.edge == 3 || (p.edge == 1 && rising) || (p.edge == 2 && !rising);
     return hit ? p.event : 0;
   }
+  // An input a model changes on its own between the node's requests (a
+  // radio's BUSY): a bounded wait on it follows the model's events.
+  void mark_model_driven(uint16_t pin) { model_driven_[pin] = true; }
+  bool model_driven(uint16_t pin) const { return model_driven_.count(pin) != 0; }
   const Pin* find(uint16_t pin) const {
     auto it = pins_.find(pin);
     return it == pins_.end() ? nullptr : &it->second;
@@ -56,6 +60,7 @@ class GpioBank {
  private:
   std::map<uint16_t, Pin> pins_;
   std::map<uint16_t, std::function<void(bool)>> write_hooks_;
+  std::map<uint16_t, bool> model_driven_;
 };
 
 }  // namespace swarmsat::sim

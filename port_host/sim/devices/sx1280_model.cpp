@@ -73,21 +73,11 @@ double Sx1280Model::bandwidth_hz(uint8_t code) {
 }
 
 double Sx1280Model::time_on_air_s(const rf::LoraAirParams &p, size_t payload_len) {
-  const int sf = p.spreading_factor;
-  if (sf >= 7) {
-    rf::LoraAirParams q = p;
-    q.low_data_rate = sf >= 11;  // inherent on the SX1280 (§2)
-    return rf::lora_time_on_air_s(q, payload_len);
-  }
-  const double bits = 8.0 * static_cast<double>(payload_len) + (p.crc_on ? 16.0 : 0.0) - 4.0 * sf +
-                      (p.implicit_header ? 0.0 : 20.0);
-  const double blocks = std::ceil(std::max(bits, 0.0) / (4.0 * sf));
-  const double symbols = p.preamble_symbols + 6.25 + 8.0 + blocks * (p.coding_rate + 4);
-  return symbols * rf::lora_symbol_time_s(p);
+  return rf::sx1280_time_on_air_s(p, payload_len);
 }
 
 uint64_t Sx1280Model::time_on_air_us(const rf::LoraAirParams &p, size_t payload_len) {
-  return static_cast<uint64_t>(std::llround(time_on_air_s(p, payload_len) * 1e6));
+  return rf::sx1280_time_on_air_us(p, payload_len);
 }
 
 double Sx1280Model::ranging_sigma_m(const RangingNoise &n, int sf, double bw_hz, double snr_master_db,

@@ -207,9 +207,9 @@ class Sx1280Model final : public SpiModel, public TimedModel {
                                 double snr_slave_db);
   // Metres per raw LSB: 150 / (2^12 * BW[MHz]).
   static double ranging_lsb_m(double bw_hz) { return 36621.09375 / bw_hz; }
-  // SX1280 LoRa time on air: the Semtech form of hardware-facts §2 (SF5/SF6
-  // with 6.25 preamble symbols and no +8 bits; SF11/12 with 4(SF-2)); for
-  // SF7..SF12 this is port_host/sim/rf/lora_airtime.
+  // SX1280 LoRa time on air: rf::sx1280_time_on_air_s (the Semtech form of
+  // hardware-facts §2: SF5/SF6 with 6.25 preamble symbols and no +8 bits;
+  // SF11/12 with 4(SF-2)), shared with the S-band RF channel.
   static double time_on_air_s(const rf::LoraAirParams &p, size_t payload_len);
   static uint64_t time_on_air_us(const rf::LoraAirParams &p, size_t payload_len);
   // The LoRa bandwidth code of SetModulationParams in Hz, 0 if not one.

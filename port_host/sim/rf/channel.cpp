@@ -9,11 +9,17 @@
 namespace swarmsat::sim::rf {
 namespace {
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
+// The fastest setting's shortest frame: CR 4/5, implicit header, no CRC.
+LoraAirParams shortest_packet(int sf, double bw_hz, int preamble) {
+  LoraAirParams p;
+  p.spreading_factor = sf;
+  p.bandwidth_hz = bw_hz;
+  p.coding_rate = 1;
+  p.preamble_symbols = preamble;
+  p.implicit_header = true;
+  p.crc_on = false;
+  p.low_data_rate = false;
+  return p;
 }
 
 bool same_carrier(double a, double b) { return std::abs(a - b) <= RfChannel::kSameCarrierHz; }
@@ -24,8 +30,13 @@ uint64_t delay_us(double distance_m) {
 
 }  // namespace
 
-RfChannel::RfChannel(uint64_t seed, PositionFn position, PathFn path)
-    : seed_(seed), position_(std::move(position)), path_(std::move(path)) {}
+RfChannel::RfChannel(uint64_t seed, PositionFn position, PathFn path, ChannelRadio radio)
+    : seed_(seed), radio_(radio), position_(std::move(position)), path_(std::move(path)) {}
+
+uint64_t RfChannel::time_on_air_us(const LoraAirParams& air, size_t payload_len) const {
+  return radio_ == ChannelRadio::sx1280 ? sx1280_time_on_air_us(air, payload_len)
+                                        : lora_time_on_air_us(air, payload_len);
+}
 
 RfChannel::Node& RfChannel::node(NodeId id) { return nodes_[id]; }
 
@@ -34,19 +45,16 @@ void RfChannel::set_front_end(NodeId id, const RadioFrontEnd& fe) { node(id).fe 
 const RadioFrontEnd& RfChannel::front_end(NodeId id) { return node(id).fe; }
 
 uint64_t RfChannel::min_lookahead_us() {
-  LoraAirParams p;
-  p.spreading_factor = 6;
-  p.bandwidth_hz = 500e3;
-  p.coding_rate = 1;
-  p.preamble_symbols = 6;
-  p.implicit_header = true;
-  p.crc_on = false;
-  p.low_data_rate = false;
-  return lora_time_on_air_us(p, 1);  // + 0 µs of propagation
+  return lora_time_on_air_us(shortest_packet(6, 500e3, 6), 1);  // + 0 µs of propagation
+}
+
+uint64_t RfChannel::min_lookahead_us(ChannelRadio radio) {
+  if (radio == ChannelRadio::sx1276) return min_lookahead_us();
+  return sx1280_time_on_air_us(shortest_packet(5, 1625e3, 1), 1);
 }
 
 uint64_t RfChannel::start_tx(NodeId id, uint64_t start_us, double frequency_hz, const LoraAirParams& air,
-                             double power_dbm, std::vector<uint8_t> payload, uint8_t sync_word) {
+                             double power_dbm, std::vector<uint8_t> payload, uint16_t sync_word) {
   Node& n = node(id);
   // The modem leaves RX to transmit.
   if (!n.rx_history.empty() && n.rx_history.back().listening) {
@@ -60,7 +68,7 @@ uint64_t RfChannel::start_tx(NodeId id, uint64_t start_us, double frequency_hz, 
   tx.packet.tx_node = id;
   tx.packet.tx_seq = n.tx_seq++;
   tx.packet.start_us = start_us;
-  tx.packet.end_us = start_us + lora_time_on_air_us(air, payload.size());
+  tx.packet.end_us = start_us + time_on_air_us(air, payload.size());
   tx.packet.frequency_hz = frequency_hz;
   tx.packet.air = air;
   tx.packet.sync_word = sync_word;
@@ -136,7 +144,7 @@ double RfChannel::uniform(const RfPacket& p, NodeId rx, uint64_t salt) const {
   h = splitmix64(h ^ p.tx_node);
   h = splitmix64(h ^ p.tx_seq);
   h = splitmix64(h ^ (static_cast<uint64_t>(rx) << 1));
-  return static_cast<double>(h >> 11) * 0x1.0p-53;
+  return unit_uniform(h);
 }
 
 uint64_t RfChannel::next_event_us() const {
@@ -175,7 +183,10 @@ void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb, const MissCallba
 
     const double rssi = rx_power_dbm(pkt, pd.rx, pd.distance_m);
     const double snr = snr_db(rssi, noise_floor_dbm(pkt.air.bandwidth_hz, rx.fe.noise_figure_db));
-    const double margin = lora_margin_db(pkt.air.spreading_factor, pkt.air.bandwidth_hz, rssi, snr);
+    const int sf = pkt.air.spreading_factor;
+    const double bw = pkt.air.bandwidth_hz;
+    const double margin = lora_margin_db(
+        sf, rssi, snr, radio_ == ChannelRadio::sx1280 ? sx1280_sensitivity_dbm(sf, bw) : sx1276_sensitivity_dbm(sf, bw));
     if (margin < -kDetectMarginDb) continue;  // preamble not detected
 
     // Collisions at this receiver: an overlapping arrival on the same carrier

@@ -50,6 +50,23 @@ namespace swarmsat::sim::rf {
 
 using NodeId = uint32_t;
 
+// The channel's hash for its per-(transmission, receiver) draws.
+inline uint64_t splitmix64(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+// Its top 53 bits as a uniform number in [0, 1).
+inline double unit_uniform(uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
+
+// Which chip family the channel's radios are: it sets the time on air
+// (lora_time_on_air_us or sx1280_time_on_air_us), the sensitivity table of
+// the margin (sx1276_sensitivity_dbm or sx1280_sensitivity_dbm) and the
+// lookahead. The UHF channel is sx1276, the S-band channel sx1280; they are
+// separate RfChannel objects, so they never interfere.
+enum class ChannelRadio : uint8_t { sx1276, sx1280 };
+
 // A node's radio front end (antenna and losses are both directions).
 struct RadioFrontEnd {
   double antenna_gain_dbi = 0.0;
@@ -65,7 +82,7 @@ struct RfPacket {
   uint64_t end_us = 0;       // start + time on air, at the transmitter
   double frequency_hz = 0;
   LoraAirParams air;
-  uint8_t sync_word = 0x12;
+  uint16_t sync_word = 0x12;  // SX1276 RegSyncWord, or the SX1280's 0x0944/0x0945
   double power_dbm = 0;      // at the transmitter's pin
   std::vector<uint8_t> payload;
 };
@@ -93,16 +110,19 @@ class RfChannel {
   using RxCallback = std::function<void(NodeId receiver, const RfPacket& packet, double rssi_dbm,
                                         double snr_db, bool crc_ok, const RxInfo& info)>;
 
-  RfChannel(uint64_t seed, PositionFn position, PathFn path = {});
+  RfChannel(uint64_t seed, PositionFn position, PathFn path = {}, ChannelRadio radio = ChannelRadio::sx1276);
+  ChannelRadio radio() const { return radio_; }
+  // The time on air of a packet on this channel.
+  uint64_t time_on_air_us(const LoraAirParams& air, size_t payload_len) const;
 
   void set_front_end(NodeId node, const RadioFrontEnd& fe);
   const RadioFrontEnd& front_end(NodeId node);
 
   // A transmission starts at start_us; its time on air comes from
-  // lora_time_on_air_us(air, payload.size()). Ends the node's RX. Returns the
+  // time_on_air_us(air, payload.size()). Ends the node's RX. Returns the
   // end time at the transmitter.
   uint64_t start_tx(NodeId node, uint64_t start_us, double frequency_hz, const LoraAirParams& air,
-                    double power_dbm, std::vector<uint8_t> payload, uint8_t sync_word = 0x12);
+                    double power_dbm, std::vector<uint8_t> payload, uint16_t sync_word = 0x12);
 
   // The node's receiver state from now_us on: listening on (freq, sf, bw), or
   // not (sleep, standby, TX, another modem...).
@@ -128,6 +148,10 @@ class RfChannel {
   // CRC, 1 byte: 2336 µs) plus the smallest propagation delay (0: co-located
   // nodes are allowed).
   static uint64_t min_lookahead_us();
+  // The same for a channel of `radio`: for the SX1280 the shortest packet at
+  // SF5, 1625 kHz, CR 4/5, a 1-symbol preamble, implicit header, no CRC, 1
+  // byte (15.25 symbols: 300 µs).
+  static uint64_t min_lookahead_us(ChannelRadio radio);
 
   // Probability in [0, 1] that a reception is dropped on top of the physics.
   void set_injected_loss(double probability) { injected_loss_ = probability; }
@@ -182,6 +206,7 @@ class RfChannel {
   void prune();
 
   uint64_t seed_;
+  ChannelRadio radio_;
   PositionFn position_;
   PathFn path_;
   uint64_t now_us_ = 0;

@@ -32,4 +32,25 @@ uint64_t lora_time_on_air_us(const LoraAirParams& p, size_t payload_len) {
   return static_cast<uint64_t>(std::llround(lora_time_on_air_s(p, payload_len) * 1e6));
 }
 
+double sx1280_packet_symbols(const LoraAirParams& p, size_t payload_len) {
+  const int sf = p.spreading_factor;
+  if (sf >= 7) {
+    LoraAirParams q = p;
+    q.low_data_rate = sf >= 11;
+    return lora_packet_symbols(q, payload_len);
+  }
+  const double bits = 8.0 * static_cast<double>(payload_len) + (p.crc_on ? 16.0 : 0.0) - 4.0 * sf +
+                      (p.implicit_header ? 0.0 : 20.0);
+  const double blocks = std::ceil(std::max(bits, 0.0) / (4.0 * sf));
+  return p.preamble_symbols + 6.25 + 8.0 + blocks * (p.coding_rate + 4);
+}
+
+double sx1280_time_on_air_s(const LoraAirParams& p, size_t payload_len) {
+  return sx1280_packet_symbols(p, payload_len) * lora_symbol_time_s(p);
+}
+
+uint64_t sx1280_time_on_air_us(const LoraAirParams& p, size_t payload_len) {
+  return static_cast<uint64_t>(std::llround(sx1280_time_on_air_s(p, payload_len) * 1e6));
+}
+
 }  // namespace swarmsat::sim::rf

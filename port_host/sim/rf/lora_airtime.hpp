@@ -31,4 +31,14 @@ double lora_time_on_air_s(const LoraAirParams& p, size_t payload_len);
 // Rounded to the nearest microsecond (exact for the SX127x bandwidths).
 uint64_t lora_time_on_air_us(const LoraAirParams& p, size_t payload_len);
 
+// The SX1280's LoRa time on air (hardware-facts §2, the Semtech form):
+//   SF5/SF6:  N = N_pre + 6.25 + 8 + ceil(max(8PL + 16CRC - 4SF + 20·explicit, 0) / 4SF)·(CR+4)
+//   SF7..12:  the SX127x form above, with LowDataRateOptimize forced for
+//             SF11/SF12 (the SX1280's divisor 4(SF-2) is inherent; p's flag
+//             is ignored) and off for SF5..SF10.
+// Long-interleaved coding rates are not covered (pass the plain CR).
+double sx1280_packet_symbols(const LoraAirParams& p, size_t payload_len);
+double sx1280_time_on_air_s(const LoraAirParams& p, size_t payload_len);
+uint64_t sx1280_time_on_air_us(const LoraAirParams& p, size_t payload_len);
+
 }  // namespace swarmsat::sim::rf

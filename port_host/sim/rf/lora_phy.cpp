@@ -20,6 +20,18 @@ std::optional<double> sx1276_sensitivity_dbm(int sf, double bw_hz) {
   return std::nullopt;
 }
 
+std::optional<double> sx1280_sensitivity_dbm(int sf, double bw_hz) {
+  static constexpr double kBw[4] = {203125.0, 406250.0, 812500.0, 1625000.0};
+  static constexpr double kAt812[4] = {-105, -108, -112, -115};  // SF5..SF8
+  constexpr double kNoiseFigureDb = 10.0;
+  if (sf < 5 || sf > 12) return std::nullopt;
+  bool known = false;
+  for (double b : kBw) known = known || std::abs(bw_hz - b) <= 1.0;
+  if (!known) return std::nullopt;
+  if (sf <= 8) return kAt812[sf - 5] + 10.0 * std::log10(bw_hz / 812500.0);
+  return -174.0 + 10.0 * std::log10(bw_hz) + kNoiseFigureDb + lora_snr_limit_db(sf);
+}
+
 double lora_snr_limit_db(int sf) { return -7.5 - 2.5 * (sf - 7); }
 
 double lora_packet_error_probability(double margin_db, size_t payload_bytes, const PerModel& m) {
@@ -33,8 +45,12 @@ double lora_packet_error_probability(double margin_db, size_t payload_bytes, con
 }
 
 double lora_margin_db(int sf, double bw_hz, double rssi_dbm, double snr_db) {
+  return lora_margin_db(sf, rssi_dbm, snr_db, sx1276_sensitivity_dbm(sf, bw_hz));
+}
+
+double lora_margin_db(int sf, double rssi_dbm, double snr_db, std::optional<double> sensitivity_dbm) {
   double margin = snr_db - lora_snr_limit_db(sf);
-  if (auto s = sx1276_sensitivity_dbm(sf, bw_hz)) margin = std::min(margin, rssi_dbm - *s);
+  if (sensitivity_dbm) margin = std::min(margin, rssi_dbm - *sensitivity_dbm);
   return margin;
 }
 

@@ -14,6 +14,14 @@ namespace swarmsat::sim::rf {
 // bandwidth must be within 1 Hz of 125e3, 250e3 or 500e3).
 std::optional<double> sx1276_sensitivity_dbm(int spreading_factor, double bandwidth_hz);
 
+// SX1280 LoRa sensitivity, dBm (hardware-facts §1.8, docs/rf-channel.md):
+// SF5..SF8 from the ExpressLRS points at 812.5 kHz (−105, −108, −112, −115),
+// moved by 10·log10(BW / 812.5 kHz) for the other bandwidths; SF9..SF12 from
+// −174 + 10·log10(BW) + 10 dB (noise figure) + the SF's SNR limit (SF12 at
+// 203 kHz: −130.9, the datasheet's "down to −132"). nullopt unless SF is
+// 5..12 and the bandwidth is within 1 Hz of 203.125, 406.25, 812.5 or 1625 kHz.
+std::optional<double> sx1280_sensitivity_dbm(int spreading_factor, double bandwidth_hz);
+
 // Demodulator SNR limit: −7.5 dB at SF7 down to −20 dB at SF12 in 2.5 dB
 // steps, extended the same way to SF5 (−2.5) and SF6 (−5) (hardware-facts
 // §1.8, the SX1280 uses the same limits). Valid for SF 5..12.
@@ -39,6 +47,8 @@ double lora_packet_error_probability(double margin_db, size_t payload_bytes, con
 // chip's real noise figure; the SNR term covers other receivers and external
 // noise).
 double lora_margin_db(int spreading_factor, double bandwidth_hz, double rssi_dbm, double snr_db);
+// The same against a given sensitivity (none: the SNR term alone).
+double lora_margin_db(int spreading_factor, double rssi_dbm, double snr_db, std::optional<double> sensitivity_dbm);
 
 // True when the packet survives: u (uniform in [0,1)) >= PER.
 inline bool lora_packet_survives(double per, double u) { return u >= per; }
