@@ -6,3 +6,4 @@ swarmsat_unit_test(test_sx1280_model LIBS swarmsat_sim)
 swarmsat_unit_test(test_sx1280_driver LIBS swarmsat_firmware swarmsat_sim)
 # The S-band channel and ranging in the simulator's RF world (issue 7, item 2).
 swarmsat_unit_test(test_sim_sband LIBS swarmsat_sim)
+swarmsat_unit_test(test_sim_sband_e2e LIBS swarmsat_firmware swarmsat_sim swarmsat_node)
