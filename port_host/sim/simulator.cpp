@@ -326,14 +326,13 @@ void Simulator::set_sband_load(Node& n, uint64_t t_us) {
   if (!n.power || !n.sband) return;
   advance_power(n, t_us);
   using power::RadioState;
-  RadioState st = RadioState::standby;
-  switch (n.sband->mode()) {
-    case Sx1280Model::Mode::sleep: st = RadioState::sleep; break;
-    case Sx1280Model::Mode::tx: st = RadioState::tx; break;
-    case Sx1280Model::Mode::rx: st = RadioState::rx; break;
-    default: st = RadioState::standby; break;
-  }
-  if (n.sband->in_reset()) st = RadioState::sleep;
+  using Mode = Sx1280Model::Mode;
+  const Mode m = n.sband->mode();
+  // Held in reset: no oscillator, ~sleep current.
+  const RadioState st = n.sband->in_reset() || m == Mode::sleep ? RadioState::sleep
+                        : m == Mode::tx                         ? RadioState::tx
+                        : m == Mode::rx                         ? RadioState::rx
+                                                                : RadioState::standby;
   n.power->loads().set_sx1280(st, n.sband->tx_power_dbm());
 }
 

@@ -58,6 +58,12 @@ std::string out_dir() {
   return d;
 }
 
+Bytes payload(size_t n) {
+  Bytes v(n);
+  for (size_t i = 0; i < n; ++i) v[i] = static_cast<uint8_t>(7 + 31 * i);
+  return v;
+}
+
 // The RF world with one SX1280 model per node, on a common clock: models'
 // events and the world's receptions and ranging steps in time order.
 class Bench {
@@ -140,6 +146,19 @@ class Bench {
     write_reg(i, 0x0912, {uint8_t(addr >> 24), uint8_t(addr >> 16), uint8_t(addr >> 8), uint8_t(addr)});
     cmd(i, {0xA3, 0x01});
   }
+  // Both on the crosslink setting (SF5, 1625 kHz), b listening, then a sends
+  // a `len`-byte packet.
+  void packet_from_a(size_t len) {
+    configure(0, kLora, kSf5, kBw1625, static_cast<uint8_t>(len));
+    configure(1, kLora, kSf5, kBw1625, static_cast<uint8_t>(len));
+    listen(1);
+    run_to(5000);
+    send(0, payload(len));
+  }
+  // The true distance between the two nodes at t.
+  double distance_m(uint64_t t) {
+    return swarmsat::sim::orbit::norm(world_.position_of(1, t) - world_.position_of(0, t));
+  }
   void start_ranging(size_t i) {
     cmd(i, {0x97, 0xFF, 0xFF});
     cmd(i, {0x83, 0x00, 0x00, 0x00});
@@ -163,12 +182,6 @@ class Bench {
   }
   RfWorld world_;
 };
-
-Bytes payload(size_t n) {
-  Bytes v(n);
-  for (size_t i = 0; i < n; ++i) v[i] = static_cast<uint8_t>(7 + 31 * i);
-  return v;
-}
 
 }  // namespace
 
@@ -256,16 +269,12 @@ TEST(SbandScenario, FieldsParseAndBadOnesAreNamed) {
 
 TEST(SbandChannel, PacketArrivesAfterItsTimeOnAirAndThePropagationDelay) {
   Bench b(parse_scenario(two_sats(0.15), "t"));
-  b.configure(0, kLora, kSf5, kBw1625, 10);
-  b.configure(1, kLora, kSf5, kBw1625, 10);
-  b.listen(1);
-  b.run_to(5000);
-  b.send(0, payload(10));
+  b.packet_from_a(10);
   b.run_to(20000);
   ASSERT_EQ(b.m[0]->transmissions().size(), 1u);
   const Sx1280Model::TxFrame& f = b.m[0]->transmissions()[0];
   EXPECT_EQ(f.end_us - f.start_us, 1009u);  // SF5, 1625 kHz, 10 bytes (§2)
-  const double d = swarmsat::sim::orbit::norm(b.world().position_of(1, f.start_us) - b.world().position_of(0, f.start_us));
+  const double d = b.distance_m(f.start_us);
   EXPECT_NEAR(d, 18.1e3, 0.5e3);
   const auto delay = static_cast<uint64_t>(std::llround(rf::propagation_delay_s(d) * 1e6));
   EXPECT_NEAR(static_cast<double>(delay), 60, 3);
@@ -289,11 +298,7 @@ TEST(SbandChannel, PacketArrivesAfterItsTimeOnAirAndThePropagationDelay) {
 
 TEST(SbandChannel, OutOfRangeNothingArrives) {
   Bench b(parse_scenario(two_sats(5.0), "t"));  // ~600 km: far below SF5's sensitivity
-  b.configure(0, kLora, kSf5, kBw1625, 10);
-  b.configure(1, kLora, kSf5, kBw1625, 10);
-  b.listen(1);
-  b.run_to(5000);
-  b.send(0, payload(10));
+  b.packet_from_a(10);
   b.run_to(50000);
   EXPECT_EQ(b.m[0]->transmissions().size(), 1u);
   EXPECT_TRUE(b.delivered.empty());
@@ -351,7 +356,7 @@ TEST(SbandRanging, TruthOrbitsGiveTheTrueDistanceThroughTheUnitsErrorAndTheNoise
     ASSERT_EQ(b.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterResultValid) << i;
     ++got;
     // The true distance at the end of the request, as the world takes it.
-    const double d = swarmsat::sim::orbit::norm(b.world().position_of(1, r.end_us) - b.world().position_of(0, r.end_us));
+    const double d = b.distance_m(r.end_us);
     const double measured = b.m[0]->last_raw_result() * Sx1280Model::ranging_lsb_m(812500);
     const double res = measured - (scale * d + offset);
     sum += res;
@@ -398,4 +403,44 @@ TEST(SbandRanging, NoAnswerBeyondRangeAndTheMasterTimesOut) {
   EXPECT_EQ(c.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterTimeout);
   EXPECT_EQ(c.m[1]->slave_discards(), 1u);
   EXPECT_EQ(c.world().ranging_heard(), 1u);
+}
+
+TEST(SbandRanging, TwoSlavesAnsweringOneRequestCollideUnlessOneIsMuchStronger) {
+  // a ranges; b and c both listen for its address. Equally far (+-0.15 deg):
+  // the responses collide and the master times out. c four times as far
+  // (12 dB weaker): b's response captures the master.
+  auto three = [](double c_deg) {
+    auto node = [](const char* name, double nu) {
+      return std::string(R"({"name":")") + name + R"(","devices":["sx1280"],"orbit":{"true_anomaly_deg":)" +
+             std::to_string(nu) + "}}";
+    };
+    return parse_scenario(R"({"duration_s":10,"nodes":[)" + node("a", 0) + "," + node("b", 0.15) + "," +
+                              node("c", c_deg) + "]}",
+                          "t");
+  };
+  Bench even(three(-0.15));
+  even.slave(1, 0x33);
+  even.slave(2, 0x33);
+  even.master(0, 0x33);
+  even.run_to(10000);
+  even.start_ranging(0);
+  even.run_to(even.requests.back().response_deadline_us + 10);
+  EXPECT_EQ(even.m[1]->slave_responses() + even.m[2]->slave_responses(), 2u);
+  EXPECT_EQ(even.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterTimeout);
+  EXPECT_EQ(even.world().ranging_collisions(), 1u);
+  Bench near(three(-0.6));
+  near.slave(1, 0x33);
+  near.slave(2, 0x33);
+  near.master(0, 0x33);
+  near.run_to(10000);
+  near.start_ranging(0);
+  const Sx1280Model::RangingRequest r = near.requests.back();
+  near.run_to(r.response_deadline_us + 10);
+  EXPECT_EQ(near.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterResultValid);
+  EXPECT_EQ(near.world().ranging_collisions(), 0u);
+  // b's distance, through a's affine error, within a few sigma.
+  const double d = near.distance_m(r.end_us);
+  EXPECT_NEAR(d, 18.1e3, 0.5e3);
+  const auto e = swarmsat::sim::sband_ranging_error({}, 1000);
+  EXPECT_NEAR(near.m[0]->last_measured_m(), e.scale * d + e.offset_m, 15.0);
 }

@@ -185,8 +185,9 @@ void RfChannel::advance_to(uint64_t t_us, const RxCallback& cb, const MissCallba
     const double snr = snr_db(rssi, noise_floor_dbm(pkt.air.bandwidth_hz, rx.fe.noise_figure_db));
     const int sf = pkt.air.spreading_factor;
     const double bw = pkt.air.bandwidth_hz;
-    const double margin = lora_margin_db(
-        sf, rssi, snr, radio_ == ChannelRadio::sx1280 ? sx1280_sensitivity_dbm(sf, bw) : sx1276_sensitivity_dbm(sf, bw));
+    const auto sensitivity =
+        radio_ == ChannelRadio::sx1280 ? sx1280_sensitivity_dbm(sf, bw) : sx1276_sensitivity_dbm(sf, bw);
+    const double margin = lora_margin_db(sf, rssi, snr, sensitivity);
     if (margin < -kDetectMarginDb) continue;  // preamble not detected
 
     // Collisions at this receiver: an overlapping arrival on the same carrier
