@@ -277,6 +277,7 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
       spec.has_power = true;
       spec.power = power::parse_power_spec(n.at("power"), origin, where + ".power");
       spec.power.loads.uhf_external_pa_db = spec.uhf.external_pa_db;
+      spec.power.loads.sband_external_pa_db = spec.sband.external_pa_db;
       if (!spec.power.battery.initial_soc)  // start where battery_v says
         spec.power.battery.initial_soc = power::Battery(spec.power.battery).soc_for_ocv(spec.battery_v);
     }

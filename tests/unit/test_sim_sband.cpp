@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "port_host/sim/devices/sx1280_model.hpp"
+#include "port_host/sim/power/loads.hpp"
 #include "port_host/sim/rf/link_budget.hpp"
 #include "port_host/sim/rf/lora_airtime.hpp"
 #include "port_host/sim/rf/lora_phy.hpp"
@@ -265,6 +266,22 @@ TEST(SbandScenario, FieldsParseAndBadOnesAreNamed) {
                 .find("sband.ranging_scale must be within"),
             std::string::npos);
   EXPECT_NE(msg(R"({"nodes":[{"name":"a","devices":["sx1280","sx1280"]}]})").find("repeats"), std::string::npos);
+}
+
+TEST(SbandScenario, TheExternalPaDrawsWithinTheSx1280LoadWhileItTransmits) {
+  const Scenario s = parse_scenario(R"({"nodes":[{"name":"a","devices":["sx1280"],"power":{}}]})", "t");
+  const swarmsat::sim::power::LoadSpec& spec = s.nodes[0].power.loads;
+  EXPECT_EQ(spec.sband_external_pa_db, 14);  // copied from sband.external_pa_db
+  swarmsat::sim::power::LoadSet loads(spec);
+  loads.power_on_defaults();
+  using swarmsat::sim::power::LoadSet;
+  using swarmsat::sim::power::RadioState;
+  loads.set_sx1280(RadioState::rx, 13);
+  EXPECT_DOUBLE_EQ(loads.device_ma(LoadSet::kSx1280), spec.sx1280_rx_ma);
+  loads.set_sx1280(RadioState::tx, 13);
+  const double pa = std::pow(10.0, 2.7) / (spec.sband_pa_efficiency * spec.rail_v);  // +27 dBm
+  EXPECT_NEAR(loads.device_ma(LoadSet::kSx1280), 24.0 + pa, 1e-9);
+  EXPECT_EQ(loads.device_ma(LoadSet::kUhfPa), 0.0);
 }
 
 TEST(SbandChannel, PacketArrivesAfterItsTimeOnAirAndThePropagationDelay) {

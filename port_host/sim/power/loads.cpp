@@ -17,6 +17,15 @@ double tx_current_ma(const std::vector<TxPoint>& t, double dbm) {
   return t.back().ma;
 }
 
+namespace {
+
+// An external PA's supply current: P_out / (η · V_rail), mW / V = mA.
+double pa_ma(double p_out_dbm, double efficiency, double rail_v) {
+  return std::pow(10.0, p_out_dbm / 10.0) / (efficiency * rail_v);
+}
+
+}  // namespace
+
 const char* LoadSet::device_name(Device d) {
   switch (d) {
     case kMcu: return "mcu";
@@ -87,12 +96,14 @@ double LoadSet::device_ma(Device d) const {
                       sx1276_ == RadioState::tx ? tx_current_ma(s.sx1276_tx, sx1276_dbm_) : 0.0);
     case kUhfPa: {
       if (sx1276_ != RadioState::tx || s.uhf_external_pa_db <= 0 || s.uhf_pa_efficiency <= 0) return 0.0;
-      const double p_out_mw = std::pow(10.0, (sx1276_dbm_ + s.uhf_external_pa_db) / 10.0);
-      return p_out_mw / (s.uhf_pa_efficiency * s.rail_v);  // mW / V = mA
+      return pa_ma(sx1276_dbm_ + s.uhf_external_pa_db, s.uhf_pa_efficiency, s.rail_v);
     }
-    case kSx1280:
-      return radio_ma(sx1280_, s.sx1280_sleep_ma, s.sx1280_standby_ma, s.sx1280_rx_ma,
-                      sx1280_ == RadioState::tx ? tx_current_ma(s.sx1280_tx, sx1280_dbm_) : 0.0);
+    case kSx1280: {
+      const double chip = radio_ma(sx1280_, s.sx1280_sleep_ma, s.sx1280_standby_ma, s.sx1280_rx_ma,
+                                   sx1280_ == RadioState::tx ? tx_current_ma(s.sx1280_tx, sx1280_dbm_) : 0.0);
+      if (sx1280_ != RadioState::tx || s.sband_external_pa_db <= 0 || s.sband_pa_efficiency <= 0) return chip;
+      return chip + pa_ma(sx1280_dbm_ + s.sband_external_pa_db, s.sband_pa_efficiency, s.rail_v);
+    }
     case kGps:
       switch (gps_) {
         case GpsState::off: return 0.0;

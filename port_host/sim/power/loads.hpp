@@ -61,6 +61,11 @@ struct LoadSpec {
   double sx1280_standby_ma = 0.7;   // STDBY_RC (STDBY_XOSC ~1 mA)
   double sx1280_rx_ma = 7.0;
   std::vector<TxPoint> sx1280_tx = {{0, 10}, {10, 18}, {12.5, 24}};
+  // An external PA after the SX1280 (V-R3x: 0.5 W = +27 dBm from +13 dBm;
+  // the Simulator copies nodes[].sband.external_pa_db here), drawn as the
+  // UHF one's, within the SX1280's load, while it transmits [assumption].
+  double sband_external_pa_db = 0.0;
+  double sband_pa_efficiency = 0.45;  // [assumption]
 
   // SkyTraq S1216 GPS (hardware-facts §4.3, §8), [ds?]:
   double gps_acquisition_ma = 30.0;
