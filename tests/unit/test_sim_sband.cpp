@@ -40,17 +40,25 @@ constexpr uint16_t kIrqMasterResultValid = 0x0200, kIrqMasterTimeout = 0x0400;
 constexpr uint8_t kLora = 1, kRanging = 2;
 constexpr uint8_t kSf5 = 5, kSf10 = 10, kBw1625 = 0x0A, kBw812 = 0x18;
 
-// Two satellites `sep_deg` apart in one 525 km orbit (18 km per 0.15 deg),
-// each with an SX1280 and its scenario "sband" fields.
+// Satellites in one 525 km orbit at the given true anomalies (18 km per
+// 0.15 deg), each with an SX1280 (and `extra_devices`); the first one's
+// scenario "sband" field is `sband_a`.
+std::string sats(const std::vector<double>& nu_deg, const std::string& model = "two_body_j2",
+                 const std::string& sband_a = "{}", const std::string& extra_devices = "") {
+  std::string nodes;
+  for (size_t i = 0; i < nu_deg.size(); ++i) {
+    const std::string name(1, static_cast<char>('a' + i));
+    nodes += std::string(i ? "," : "") + R"({"name":")" + name + R"(","devices":["sx1280")" + extra_devices +
+             R"(],"orbit":{"altitude_km":525,"true_anomaly_deg":)" + std::to_string(nu_deg[i]) + R"(,"model":")" +
+             model + R"("},"sband":)" + (i == 0 ? sband_a : "{}") + "}";
+  }
+  return R"({"duration_s":60,"seed":7,"nodes":[)" + nodes + "]}";
+}
+
+// Two of them, `sep_deg` apart.
 std::string two_sats(double sep_deg, const std::string& model = "two_body_j2", const std::string& sband_a = "{}",
                      const std::string& extra_devices = "") {
-  auto node = [&](const char* name, double nu, const std::string& sband) {
-    return std::string(R"({"name":")") + name + R"(","devices":["sx1280")" + extra_devices +
-           R"(],"orbit":{"altitude_km":525,"true_anomaly_deg":)" + std::to_string(nu) + R"(,"model":")" + model +
-           R"("},"sband":)" + sband + "}";
-  };
-  return R"({"duration_s":60,"seed":7,"nodes":[)" + node("a", 0.0, sband_a) + "," + node("b", sep_deg, "{}") +
-         "]}";
+  return sats({0.0, sep_deg}, model, sband_a, extra_devices);
 }
 
 std::string out_dir() {
@@ -354,6 +362,42 @@ TEST(SbandChannel, UhfAndSbandNeverHearEachOther) {
   EXPECT_EQ(b.world().sband_channel().transmissions(), 1u);
 }
 
+TEST(SbandChannel, CollisionsAndHalfDuplexStayOnTheirBand) {
+  // a and c, equally far from b, send at once: the packets collide at b.
+  Bench b(parse_scenario(sats({0.0, 0.15, 0.3}, "two_body_j2", "{}", R"(,"sx1276")"), "t"));
+  for (size_t i : {0u, 1u, 2u}) b.configure(i, kLora, kSf5, kBw1625, 10);
+  b.listen(1);
+  b.run_to(5000);
+  b.send(0, payload(10));
+  b.send(2, payload(10));
+  b.run_to(20000);
+  EXPECT_GE(b.world().sband_channel().lost_collision(), 1u);
+  for (const SatDelivery& d : b.delivered) EXPECT_FALSE(d.crc_ok) << d.from;
+  // a and c each missed the other's packet: they were sending.
+  const uint64_t half_duplex = b.world().sband_channel().lost_half_duplex();
+  EXPECT_EQ(half_duplex, 2u);
+  // b transmits on UHF while a's S-band packet reaches it: no half duplex
+  // across bands.
+  b.listen(1);
+  b.run_to(25000);
+  b.delivered.clear();
+  b.send(0, payload(10));
+  Sx1276Model::TxFrame u;
+  u.start_us = b.now;
+  u.frequency_hz = 915600000u;
+  u.air.spreading_factor = 7;
+  u.air.bandwidth_hz = 500e3;
+  u.power_dbm = 20;
+  u.payload = payload(10);
+  b.world().on_tx(1, u);
+  b.run_to(40000);
+  ASSERT_EQ(b.delivered.size(), 1u);
+  EXPECT_TRUE(b.delivered[0].sband);
+  EXPECT_TRUE(b.delivered[0].crc_ok);
+  EXPECT_EQ(b.world().channel().lost_half_duplex(), 0u);
+  EXPECT_EQ(b.world().sband_channel().lost_half_duplex(), half_duplex);
+}
+
 TEST(SbandRanging, TruthOrbitsGiveTheTrueDistanceThroughTheUnitsErrorAndTheNoiseLaw) {
   const double scale = 1.0005, offset = 12.5;
   Bench b(parse_scenario(two_sats(0.15, "truth",
@@ -426,15 +470,7 @@ TEST(SbandRanging, TwoSlavesAnsweringOneRequestCollideUnlessOneIsMuchStronger) {
   // a ranges; b and c both listen for its address. Equally far (+-0.15 deg):
   // the responses collide and the master times out. c four times as far
   // (12 dB weaker): b's response captures the master.
-  auto three = [](double c_deg) {
-    auto node = [](const char* name, double nu) {
-      return std::string(R"({"name":")") + name + R"(","devices":["sx1280"],"orbit":{"true_anomaly_deg":)" +
-             std::to_string(nu) + "}}";
-    };
-    return parse_scenario(R"({"duration_s":10,"nodes":[)" + node("a", 0) + "," + node("b", 0.15) + "," +
-                              node("c", c_deg) + "]}",
-                          "t");
-  };
+  auto three = [](double c_deg) { return parse_scenario(sats({0.0, 0.15, c_deg}), "t"); };
   Bench even(three(-0.15));
   even.slave(1, 0x33);
   even.slave(2, 0x33);
