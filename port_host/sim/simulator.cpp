@@ -13,6 +13,36 @@
 #include "port_host/sim/sim_node.hpp"
 
 namespace swarmsat::sim {
+namespace {
+
+struct RxCounters {
+  uint32_t &rx, &crc_errors, &missed;
+};
+
+// A packet the channel reported, into a node's radio on `band` (deliver()):
+// not when the receiver's sync word differs (the chip would not report it);
+// counted and logged.
+template <class Deliver>
+void put_packet(EventLog& log, size_t index, const std::string& name, const SatDelivery& d, const char* band,
+                uint16_t rx_sync_word, Deliver deliver, RxCounters c) {
+  const std::string what = "from=" + d.from + " bytes=" + std::to_string(d.payload.size());
+  const std::string rx = std::string("rx ") + band + " ";
+  if (rx_sync_word != d.sync_word) {
+    log.add(d.at_us, index, name, "radio", rx + "ignored sync_word " + what);
+    return;
+  }
+  if (!deliver()) {
+    ++c.missed;
+    return;
+  }
+  ++c.rx;
+  if (!d.crc_ok) ++c.crc_errors;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, " rssi_dbm=%.1f snr_db=%.1f crc=%s", d.rssi_dbm, d.snr_db, d.crc_ok ? "ok" : "error");
+  log.add(d.at_us, index, name, "radio", rx + what + buf);
+}
+
+}  // namespace
 
 bool SimSummary::ok() const {
   for (const NodeSummary& n : nodes)
@@ -368,41 +398,18 @@ void Simulator::deliver_rf() {
       continue;
     }
     if (!n.uhf || n.state == Node::State::off || n.state == Node::State::finished) continue;
-    const std::string what = "from=" + d.from + " bytes=" + std::to_string(d.payload.size());
-    if (n.uhf->reg(0x39) != d.sync_word) {  // RegSyncWord: the chip would not report it
-      log_.add(d.at_us, n.index, n.spec.name, "radio", "rx uhf ignored sync_word " + what);
-      continue;
-    }
-    if (!n.uhf->deliver(d.at_us, d.payload, d.rssi_dbm, d.snr_db, d.crc_ok)) {
-      ++n.sum.radio_missed;
-      continue;
-    }
-    ++n.sum.radio_rx;
-    if (!d.crc_ok) ++n.sum.radio_rx_crc_errors;
-    char buf[96];
-    std::snprintf(buf, sizeof buf, " rssi_dbm=%.1f snr_db=%.1f crc=%s", d.rssi_dbm, d.snr_db,
-                  d.crc_ok ? "ok" : "error");
-    log_.add(d.at_us, n.index, n.spec.name, "radio", "rx uhf " + what + buf);
+    put_packet(log_, n.index, n.spec.name, d, "uhf", n.uhf->reg(0x39),  // RegSyncWord
+               [&] { return n.uhf->deliver(d.at_us, d.payload, d.rssi_dbm, d.snr_db, d.crc_ok); },
+               {n.sum.radio_rx, n.sum.radio_rx_crc_errors, n.sum.radio_missed});
   }
 }
 
 void Simulator::deliver_sband(Node& n, const SatDelivery& d) {
   if (!n.sband || n.state == Node::State::off || n.state == Node::State::finished) return;
-  const std::string what = "from=" + d.from + " bytes=" + std::to_string(d.payload.size());
   const uint16_t sync = static_cast<uint16_t>((n.sband->reg(0x0944) << 8) | n.sband->reg(0x0945));
-  if (sync != d.sync_word) {  // the chip would not report it
-    log_.add(d.at_us, n.index, n.spec.name, "radio", "rx sband ignored sync_word " + what);
-    return;
-  }
-  if (!n.sband->deliver(d.at_us, d.payload, d.rssi_dbm, d.snr_db, d.crc_ok)) {
-    ++n.sum.sband_missed;
-    return;
-  }
-  ++n.sum.sband_rx;
-  if (!d.crc_ok) ++n.sum.sband_rx_crc_errors;
-  char buf[96];
-  std::snprintf(buf, sizeof buf, " rssi_dbm=%.1f snr_db=%.1f crc=%s", d.rssi_dbm, d.snr_db, d.crc_ok ? "ok" : "error");
-  log_.add(d.at_us, n.index, n.spec.name, "radio", "rx sband " + what + buf);
+  put_packet(log_, n.index, n.spec.name, d, "sband", sync,
+             [&] { return n.sband->deliver(d.at_us, d.payload, d.rssi_dbm, d.snr_db, d.crc_ok); },
+             {n.sum.sband_rx, n.sum.sband_rx_crc_errors, n.sum.sband_missed});
 }
 
 void Simulator::log(const Node& n, const std::string& kind, const std::string& text) {
