@@ -172,6 +172,19 @@ class Bench {
     cmd(i, {0x97, 0xFF, 0xFF});
     cmd(i, {0x83, 0x00, 0x00, 0x00});
   }
+  // One exchange: `slaves` listen at `addr`, node 0 asks for `ask`; runs to
+  // just past the master's deadline.
+  Sx1280Model::RangingRequest range_once(std::initializer_list<size_t> slaves, uint32_t addr, uint32_t ask) {
+    for (size_t i : slaves) slave(i, addr);
+    master(0, ask);
+    run_to(10000);
+    start_ranging(0);
+    const Sx1280Model::RangingRequest r = requests.back();
+    run_to(r.response_deadline_us + 10);
+    return r;
+  }
+  // The master's outcome: MasterResultValid or MasterTimeout.
+  uint16_t master_outcome() const { return m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout); }
 
   uint64_t now = 1000;
   std::vector<std::unique_ptr<Sx1280Model>> m;
@@ -414,7 +427,7 @@ TEST(SbandRanging, TruthOrbitsGiveTheTrueDistanceThroughTheUnitsErrorAndTheNoise
     b.start_ranging(0);
     const Sx1280Model::RangingRequest r = b.requests.back();
     b.run_to(r.response_deadline_us + 10);
-    ASSERT_EQ(b.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterResultValid) << i;
+    ASSERT_EQ(b.master_outcome(), kIrqMasterResultValid) << i;
     ++got;
     // The true distance at the end of the request, as the world takes it.
     const double d = b.distance_m(r.end_us);
@@ -443,25 +456,16 @@ TEST(SbandRanging, TruthOrbitsGiveTheTrueDistanceThroughTheUnitsErrorAndTheNoise
 
 TEST(SbandRanging, NoAnswerBeyondRangeAndTheMasterTimesOut) {
   Bench b(parse_scenario(two_sats(8.0), "t"));  // ~960 km: below SF10's sensitivity
-  b.slave(1, 0x11);
-  b.master(0, 0x11);
-  b.run_to(10000);
-  b.start_ranging(0);
-  const Sx1280Model::RangingRequest r = b.requests.back();
-  b.run_to(r.response_deadline_us + 10);
-  EXPECT_EQ(b.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterTimeout);
+  const Sx1280Model::RangingRequest r = b.range_once({1}, 0x11, 0x11);
+  EXPECT_EQ(b.master_outcome(), kIrqMasterTimeout);
   EXPECT_EQ(b.dio1_at[0], r.response_deadline_us);
   EXPECT_EQ(b.m[0]->ranging_timeouts(), 1u);
   EXPECT_EQ(b.m[1]->slave_responses(), 0u);
   EXPECT_EQ(b.world().ranging_heard(), 0u);
   // A slave listening for another address discards a request in range.
   Bench c(parse_scenario(two_sats(0.15), "t"));
-  c.slave(1, 0x22);
-  c.master(0, 0x11);
-  c.run_to(10000);
-  c.start_ranging(0);
-  c.run_to(c.requests.back().response_deadline_us + 10);
-  EXPECT_EQ(c.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterTimeout);
+  c.range_once({1}, 0x22, 0x11);
+  EXPECT_EQ(c.master_outcome(), kIrqMasterTimeout);
   EXPECT_EQ(c.m[1]->slave_discards(), 1u);
   EXPECT_EQ(c.world().ranging_heard(), 1u);
 }
@@ -472,24 +476,13 @@ TEST(SbandRanging, TwoSlavesAnsweringOneRequestCollideUnlessOneIsMuchStronger) {
   // (12 dB weaker): b's response captures the master.
   auto three = [](double c_deg) { return parse_scenario(sats({0.0, 0.15, c_deg}), "t"); };
   Bench even(three(-0.15));
-  even.slave(1, 0x33);
-  even.slave(2, 0x33);
-  even.master(0, 0x33);
-  even.run_to(10000);
-  even.start_ranging(0);
-  even.run_to(even.requests.back().response_deadline_us + 10);
+  even.range_once({1, 2}, 0x33, 0x33);
   EXPECT_EQ(even.m[1]->slave_responses() + even.m[2]->slave_responses(), 2u);
-  EXPECT_EQ(even.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterTimeout);
+  EXPECT_EQ(even.master_outcome(), kIrqMasterTimeout);
   EXPECT_EQ(even.world().ranging_collisions(), 1u);
   Bench near(three(-0.6));
-  near.slave(1, 0x33);
-  near.slave(2, 0x33);
-  near.master(0, 0x33);
-  near.run_to(10000);
-  near.start_ranging(0);
-  const Sx1280Model::RangingRequest r = near.requests.back();
-  near.run_to(r.response_deadline_us + 10);
-  EXPECT_EQ(near.m[0]->irq_status() & (kIrqMasterResultValid | kIrqMasterTimeout), kIrqMasterResultValid);
+  const Sx1280Model::RangingRequest r = near.range_once({1, 2}, 0x33, 0x33);
+  EXPECT_EQ(near.master_outcome(), kIrqMasterResultValid);
   EXPECT_EQ(near.world().ranging_collisions(), 0u);
   // b's distance, through a's affine error, within a few sigma.
   const double d = near.distance_m(r.end_us);
