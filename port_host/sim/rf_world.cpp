@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "port_host/sim/orbit/frames.hpp"
+#include "port_host/sim/orbit/gravity_field.hpp"
+#include "port_host/sim/orbit/two_body_j2.hpp"
 #include "port_host/sim/rf/link_budget.hpp"
 #include "port_host/sim/rf/lora_phy.hpp"
 
@@ -76,6 +78,26 @@ RangingError sband_ranging_error(const SbandFrontEndSpec& s, uint64_t node_seed)
   return e;
 }
 
+// The deployment dispersion (OrbitSpec): Gaussian position and velocity
+// errors per inertial axis on the elements' state, the same draw for the
+// same scenario seed and node index whatever the other nodes are.
+orbit::ClassicalElements dispersed(const orbit::ClassicalElements& el, const OrbitSpec& o, uint64_t seed, size_t index,
+                                   double mu) {
+  if (o.dispersion_pos_m <= 0 && o.dispersion_vel_mps <= 0) return el;
+  uint64_t h = rf::splitmix64(seed * 0x9E3779B97F4A7C15ull + 0xD15Full + index);
+  auto gauss = [&h]() {  // Box-Muller on two splitmix draws
+    h = rf::splitmix64(h);
+    const double u1 = (static_cast<double>(h >> 11) + 0.5) / 9007199254740992.0;
+    h = rf::splitmix64(h);
+    const double u2 = static_cast<double>(h >> 11) / 9007199254740992.0;
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  };
+  orbit::StateVector s = orbit::state_from_elements(el, mu);
+  s.r = s.r + orbit::Vec3{gauss(), gauss(), gauss()} * o.dispersion_pos_m;
+  s.v = s.v + orbit::Vec3{gauss(), gauss(), gauss()} * o.dispersion_vel_mps;
+  return orbit::elements_from_state(s, mu);
+}
+
 Sx1280Model::Params sband_model_params(const SbandFrontEndSpec& s, uint64_t node_seed) {
   Sx1280Model::Params p;
   p.seed = rf::splitmix64(node_seed ^ 0x5B1D0000C3C3ull);
@@ -115,6 +137,8 @@ RfWorld::RfWorld(const Scenario& s, uint64_t end_us, const std::string& out_dir,
   channel_.set_injected_loss(s.rf_injected_loss);
   const double duration_s = static_cast<double>(end_us) / 1e6;
   for (const NodeSpec& n : s.nodes) {
+    const orbit::ClassicalElements el =
+        dispersed(elements(n.orbit), n.orbit, s.seed, names_.size(), n.orbit.model == "truth" ? orbit::kEgm96Gm : orbit::kMuEarth);
     names_.push_back(n.name);
     if (!n.orbit.present) {
       orbits_.push_back(nullptr);
@@ -126,9 +150,9 @@ RfWorld::RfWorld(const Scenario& s, uint64_t end_us, const std::string& out_dir,
                                                           : orbit::AtmosphereModel::kHarrisPriester;
       tc.cd_area_over_mass = n.orbit.cd_area_over_mass;
       tc.cr_area_over_mass = n.orbit.cr_area_over_mass;
-      orbits_.push_back(std::make_unique<orbit::Ephemeris>(elements(n.orbit), duration_s + 60, tc));
+      orbits_.push_back(std::make_unique<orbit::Ephemeris>(el, duration_s + 60, tc));
     } else {
-      orbits_.push_back(std::make_unique<orbit::Ephemeris>(elements(n.orbit), duration_s + 60));
+      orbits_.push_back(std::make_unique<orbit::Ephemeris>(el, duration_s + 60));
     }
     pa_db_.push_back(n.uhf.external_pa_db);
   }

@@ -47,7 +47,7 @@ void only_keys(const json& obj, const std::set<std::string>& keys, const std::st
 OrbitSpec parse_orbit(const json& o, const std::string& origin, const std::string& where) {
   only_keys(o, {"altitude_km", "eccentricity", "inclination_deg", "raan_deg", "arg_perigee_deg",
                 "true_anomaly_deg", "model", "gravity_degree", "atmosphere", "cd_area_over_mass",
-                "cr_area_over_mass"},
+                "cr_area_over_mass", "dispersion_pos_m", "dispersion_vel_mps"},
             origin, where);
   OrbitSpec s;
   s.present = true;
@@ -57,6 +57,8 @@ OrbitSpec parse_orbit(const json& o, const std::string& origin, const std::strin
   s.raan_deg = number(o, "raan_deg", 0, -360, 360, origin, where);
   s.arg_perigee_deg = number(o, "arg_perigee_deg", 0, -360, 360, origin, where);
   s.true_anomaly_deg = number(o, "true_anomaly_deg", 0, -360, 360, origin, where);
+  s.dispersion_pos_m = number(o, "dispersion_pos_m", 0, 0, 100000, origin, where);
+  s.dispersion_vel_mps = number(o, "dispersion_vel_mps", 0, 0, 100, origin, where);
   if (o.contains("model")) {
     s.model = o.at("model").is_string() ? o.at("model").get<std::string>() : "";
     if (s.model != "two_body_j2" && s.model != "truth")

@@ -30,6 +30,11 @@ struct OrbitSpec {
   std::string atmosphere = "harris_priester";  // or "exponential"
   double cd_area_over_mass = 2.2 * 0.01 / 4.0;  // m^2/kg
   double cr_area_over_mass = 1.4 * 0.03 / 4.0;  // m^2/kg
+  // Deployment dispersion: the state from the elements plus Gaussian
+  // errors per inertial axis, drawn from the scenario seed and the node's
+  // index (satellites released together from one deployer).
+  double dispersion_pos_m = 0;
+  double dispersion_vel_mps = 0;
 };
 
 // The UHF radio's surroundings on a satellite: antenna, cables, and an

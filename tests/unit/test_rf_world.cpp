@@ -215,6 +215,32 @@ Sx1276Model::TxFrame beacon_at(uint64_t t_us) {
 
 // One satellite beacons every 30 s for a day; Stanford (tool none) hears it
 // only above its mask, and two radios on the bench hear each other.
+// Satellites released together (orbit.dispersion_*): the same elements give
+// states 10 m / 0.1 m/s apart per axis, the same for the same seed, and
+// they drift apart along track by about a km an hour, as V-R3x's did.
+TEST(RfWorld, DeploymentDispersionSpreadsSatellitesReleasedTogether) {
+  const char* text = R"({"duration_s":7200,"seed":4,
+    "nodes":[{"name":"a","orbit":{"altitude_km":525,"dispersion_pos_m":10,"dispersion_vel_mps":0.1}},
+             {"name":"b","orbit":{"altitude_km":525,"dispersion_pos_m":10,"dispersion_vel_mps":0.1}},
+             {"name":"c","orbit":{"altitude_km":525}}]})";
+  auto s = parse_scenario(text, "t");
+  EXPECT_EQ(s.nodes[0].orbit.dispersion_vel_mps, 0.1);
+  auto quiet = [](uint64_t, size_t, const std::string&, const std::string&, const std::string&) {};
+  RfWorld w(s, 7200000000ull, temp_dir("deploy"), quiet), again(s, 7200000000ull, temp_dir("deploy2"), quiet);
+  auto dist = [](const orb::Vec3& p, const orb::Vec3& q) {
+    return std::sqrt((p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) + (p.z - q.z) * (p.z - q.z));
+  };
+  const double d0 = dist(w.position_of(0, 0), w.position_of(1, 0));
+  EXPECT_GT(d0, 2.0);
+  EXPECT_LT(d0, 60.0);  // a few sigma of 10 m per axis, both ways
+  EXPECT_LT(dist(w.position_of(2, 0), w.state_of(2, 0).r), 1e-6);  // no dispersion: the elements' state
+  EXPECT_EQ(dist(w.position_of(0, 3600000000ull), again.position_of(0, 3600000000ull)), 0.0);  // deterministic
+  const double d2h = dist(w.position_of(0, 7200000000ull), w.position_of(1, 7200000000ull));
+  EXPECT_GT(d2h, 200.0);    // ~0.1 m/s along track: a drift of order 1 km/h
+  EXPECT_LT(d2h, 20000.0);
+  std::printf("deployment: %.1f m apart at release, %.2f km after 2 h\n", d0, d2h / 1000);
+}
+
 TEST(RfWorld, AStationHearsASatelliteOnlyAboveItsMask) {
   auto s = parse_scenario(R"({"duration_s":86400,
     "nodes":[{"name":"sat","devices":["sx1276"],"orbit":{"altitude_km":525,"raan_deg":30},
