@@ -177,6 +177,38 @@ bool decode_nav_state(const uint8_t* in, size_t len, NavStateRecord& n) {
   return true;
 }
 
+void encode_range(const RangeRecord& r, uint8_t out[kRangeRecordSize]) {
+  store_le48(out, r.gps_ms);
+  out[6] = r.peer;
+  out[7] = r.sf;
+  out[8] = r.bw;
+  out[9] = r.flags;
+  store_le32(out + 10, static_cast<uint32_t>(r.raw));
+  store_le32(out + 14, static_cast<uint32_t>(r.distance_mm));
+  store_le32(out + 18, static_cast<uint32_t>(r.calibrated_mm));
+  store_le32(out + 22, static_cast<uint32_t>(r.reference_mm));
+  store_f32(out + 26, r.rssi_dbm);
+  store_le32(out + 30, static_cast<uint32_t>(r.freq_error_hz));
+  store_le16(out + 34, r.calibration);
+}
+
+bool decode_range(const uint8_t* in, size_t len, RangeRecord& r) {
+  if (in == nullptr || len < kRangeRecordSize) return false;
+  r.gps_ms = load_le48(in);
+  r.peer = in[6];
+  r.sf = in[7];
+  r.bw = in[8];
+  r.flags = in[9];
+  r.raw = static_cast<int32_t>(load_le32(in + 10));
+  r.distance_mm = static_cast<int32_t>(load_le32(in + 14));
+  r.calibrated_mm = static_cast<int32_t>(load_le32(in + 18));
+  r.reference_mm = static_cast<int32_t>(load_le32(in + 22));
+  r.rssi_dbm = load_f32(in + 26);
+  r.freq_error_hz = static_cast<int32_t>(load_le32(in + 30));
+  r.calibration = load_le16(in + 34);
+  return true;
+}
+
 size_t encode_event(const EventRecord& e, uint8_t* out, size_t cap) {
   if (e.text_len > kMaxEventText || static_cast<uint8_t>(e.severity) > 4 || out == nullptr ||
       cap < kEventFixedSize + e.text_len)

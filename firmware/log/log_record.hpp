@@ -16,7 +16,7 @@ namespace swarmsat::flight_log {
 // 7..15 are reserved for later types; the store carries them like the others.
 enum class RecordType : uint8_t {
   gps_fix = 1,          // opaque for now (the GPS driver defines it)
-  ranging = 2,          // opaque for now (the ranging task defines it)
+  ranging = 2,          // RangeRecord: one SX1280 ranging exchange (firmware/tasks/sband_task)
   crosslink_stats = 3,  // opaque for now (the crosslink task defines it)
   dosimeter = 4,        // DosimeterSample
   power_sample = 5,     // PowerSample
@@ -145,5 +145,29 @@ struct NavStateRecord {
 inline constexpr size_t kNavStateSize = 76;
 void encode_nav_state(const NavStateRecord& n, uint8_t out[kNavStateSize]);
 bool decode_nav_state(const uint8_t* in, size_t len, NavStateRecord& n);
+
+// ranging: one SX1280 two-way ranging exchange as the master saw it
+// (firmware/tasks/sband_task), raw so the ground can recalibrate, with the
+// on-board calibrated range and the reference distance from both ends'
+// states when known (36 bytes, little-endian; rssi a binary32).
+inline constexpr uint8_t kRangeFlagReference = 0x01;  // reference_mm is valid
+inline constexpr uint8_t kRangeFlagChaser = 0x02;     // fed to the own filter (relative navigation)
+struct RangeRecord {
+  uint64_t gps_ms = 0;        // GPS ms of the exchange, 0 when unknown (48 bits)
+  uint8_t peer = 0;           // the slave
+  uint8_t sf = 0;             // spreading factor
+  uint8_t bw = 0;             // comms::kRangingBw*: 0 406.25, 1 812.5, 2 1625 kHz
+  uint8_t flags = 0;          // kRangeFlag*
+  int32_t raw = 0;            // the 24-bit raw result, sign-extended
+  int32_t distance_mm = 0;    // raw converted for the bandwidth (uncalibrated)
+  int32_t calibrated_mm = 0;  // after the on-board affine calibration
+  int32_t reference_mm = 0;   // |own - teammate| from the two states (flag bit 0)
+  float rssi_dbm = 0;
+  int32_t freq_error_hz = 0;
+  uint16_t calibration = 0;   // the Rx/Tx delay value programmed
+};
+inline constexpr size_t kRangeRecordSize = 36;
+void encode_range(const RangeRecord& r, uint8_t out[kRangeRecordSize]);
+bool decode_range(const uint8_t* in, size_t len, RangeRecord& r);
 
 }  // namespace swarmsat::flight_log

@@ -1,0 +1,825 @@
+#include "firmware/tasks/sband_task.hpp"
+
+#include <cmath>
+
+#include "firmware/core/line_writer.hpp"
+#include "firmware/nav/solar_system.hpp"
+#include "firmware/nav/time_frames.hpp"
+
+namespace swarmsat::tasks {
+
+namespace {
+
+constexpr uint32_t kRangingLegBytes = 4;       // docs/sx1280.md: one ranging leg = a 4-byte LoRa frame
+constexpr uint32_t kTurnaroundUs = 150;        // slave turnaround
+constexpr uint32_t kMasterMarginUs = 4000;     // the master's deadline after the response leg
+constexpr uint64_t kTickUs = 1000000;          // TeamKnowledge::tick
+constexpr uint64_t kRadioRetryUs = 1000000;    // after a radio error
+constexpr uint64_t kTxGuardUs = 2000;          // TX must end this long before a slot
+constexpr int kMaxPacketsPerRun = 4;
+
+uint8_t ranging_bw_code(drivers::Sx1280Bandwidth bw) {
+  switch (bw) {
+    case drivers::Sx1280Bandwidth::bw406:
+      return comms::kRangingBw406;
+    case drivers::Sx1280Bandwidth::bw1625:
+      return comms::kRangingBw1625;
+    default:
+      return comms::kRangingBw812;
+  }
+}
+
+int32_t clamp_i32(double v) {
+  if (!(v == v)) return 0;
+  if (v > 2147483647.0) return 2147483647;
+  if (v < -2147483647.0) return -2147483647;
+  return static_cast<int32_t>(std::lround(v));
+}
+
+}  // namespace
+
+uint32_t sband_exchange_us(const drivers::Sx1280RangingConfig& rc) {
+  const uint32_t leg = drivers::Sx1280::time_on_air_us(rc.spreading_factor, rc.bandwidth, rc.coding_rate,
+                                                       rc.preamble_symbols, true, kRangingLegBytes);
+  return 2 * leg + kTurnaroundUs + kMasterMarginUs;
+}
+
+uint16_t sband_slot_ms(const drivers::Sx1280RangingConfig& rc, uint16_t tolerance_ms) {
+  const uint32_t us = sband_exchange_us(rc) + 2u * tolerance_ms * 1000u;
+  const uint32_t ms = (us + 9999) / 10000 * 10;
+  return static_cast<uint16_t>(ms < comms::kScheduleMinSlotMs ? comms::kScheduleMinSlotMs : ms);
+}
+
+SbandTask::SbandTask(drivers::Sx1280& radio, core::Scheduler& sched, SbandNavSource& nav, app::Console& console,
+                     const char* node, comms::KeyRef crosslink_key, uint32_t epoch, const SbandConfig& cfg)
+    : radio_(radio), sched_(sched), nav_(nav), console_(console), node_(node), cfg_(cfg), key_(crosslink_key),
+      rx_(crosslink_key, cfg.own_id), seq_(epoch), team_(cfg.own_id, cfg.team) {
+  if (cfg_.member_count > kSbandMaxMembers) cfg_.member_count = kSbandMaxMembers;
+  if (cfg_.leader == 0 || !member(cfg_.leader)) {
+    uint8_t lowest = 0xFF;
+    for (size_t i = 0; i < cfg_.member_count; ++i)
+      if (cfg_.members[i] < lowest) lowest = cfg_.members[i];
+    cfg_.leader = lowest;
+  }
+  slot_ms_ = cfg_.slot_ms != 0 ? cfg_.slot_ms : sband_slot_ms(cfg_.ranging, cfg_.tolerance_ms);
+  exchange_us_ = sband_exchange_us(cfg_.ranging);
+  for (size_t i = 0; i < kSbandMaxMembers; ++i) {
+    cal_[i] = nav::RangeCalibrator(cfg_.calibration);
+    peers_[i].id = i < cfg_.member_count ? cfg_.members[i] : 0;
+  }
+  leader_ = cfg_.leader;
+}
+
+// ---------------------------------------------------------------- helpers
+
+bool SbandTask::member(uint8_t id) const {
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (cfg_.members[i] == id) return true;
+  return false;
+}
+
+// Position in the handover rotation that starts at the preferred leader.
+size_t SbandTask::rank(uint8_t id) const {
+  size_t start = 0, at = kSbandMaxMembers;
+  for (size_t i = 0; i < cfg_.member_count; ++i) {
+    if (cfg_.members[i] == cfg_.leader) start = i;
+    if (cfg_.members[i] == id) at = i;
+  }
+  if (at == kSbandMaxMembers) return kSbandMaxMembers;
+  return (at + cfg_.member_count - start) % cfg_.member_count;
+}
+
+SbandPeerStats* SbandTask::peer_stats_mut(uint8_t id) {
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (peers_[i].id == id && id != cfg_.own_id) return &peers_[i];
+  return nullptr;
+}
+
+const SbandPeerStats* SbandTask::peer_stats(uint8_t id) const {
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (peers_[i].id == id && id != cfg_.own_id) return &peers_[i];
+  return nullptr;
+}
+
+const nav::RangeCalibrator* SbandTask::calibrator(uint8_t peer) const {
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (cfg_.members[i] == peer && peer != cfg_.own_id) return &cal_[i];
+  return nullptr;
+}
+
+double SbandTask::gps_s(uint64_t now_us, bool& known) const {
+  double t = 0;
+  known = nav_.gps_time_s(now_us, t);
+  return known ? t : 0.0;
+}
+
+uint64_t SbandTask::frame_ms(uint64_t now_us) const {
+  bool known = false;
+  const double t = gps_s(now_us, known);
+  return known ? static_cast<uint64_t>(t * 1000.0) : now_us / 1000;
+}
+
+uint64_t SbandTask::next_slot_us() const {
+  if (slot_next_ >= slot_count_) return core::Scheduler::kNever;
+  return slots_[slot_next_].start_us;
+}
+
+// The radio must stay off the air from the first pending slot's start (the
+// slave's listening start; a master's start is `tolerance` later) to the end
+// of the schedule's ranging window.
+uint64_t SbandTask::ranging_busy_until_us() const { return slot_next_ < slot_count_ ? window_end_us_ : 0; }
+
+// ---------------------------------------------------------------- run
+
+void SbandTask::run(const core::RunContext& ctx) {
+  const uint64_t now = ctx.now_us;
+  if (!started_) {
+    started_ = true;
+    last_schedule_us_ = now;
+    next_cycle_us_ = now;
+    next_tick_us_ = now + kTickUs;
+    next_stats_us_ = now + uint64_t{cfg_.stats_period_ms} * 1000;
+  }
+  if (radio_state_ == Radio::off && now >= radio_retry_us_ && radio_.state() == drivers::Sx1280State::off) {
+    if (radio_.init(cfg_.lora) != Status::ok) {
+      ++stats_.radio_init_failures;
+      radio_retry_us_ = now + kRadioRetryUs;
+    }
+  }
+  handle_radio(now);
+  if (now >= next_tick_us_) {
+    tick_team(now);
+    next_tick_us_ += kTickUs;
+    if (next_tick_us_ <= now) next_tick_us_ = now + kTickUs;
+  }
+  if (now >= next_stats_us_) {
+    stats_line(now);
+    next_stats_us_ += uint64_t{cfg_.stats_period_ms} * 1000;
+    if (next_stats_us_ <= now) next_stats_us_ = now + uint64_t{cfg_.stats_period_ms} * 1000;
+  }
+  check_leader(now);
+  plan(now);
+
+  // Next wake: DIO1, or the earliest deadline.
+  uint64_t wake = next_tick_us_;
+  if (next_stats_us_ < wake) wake = next_stats_us_;
+  const uint64_t slot = next_slot_us();
+  if (slot < wake) wake = slot;
+  if (leading() && next_cycle_us_ < wake) wake = next_cycle_us_;
+  if (!leading()) {
+    const uint64_t silent = last_schedule_us_ + uint64_t{cfg_.silent_cycles} * cfg_.cycle_ms * 1000 +
+                            uint64_t{cfg_.cycle_ms} * 100;
+    if (silent < wake) wake = silent;
+  }
+  if (radio_state_ == Radio::tx || radio_state_ == Radio::master || radio_state_ == Radio::slave) {
+    if (op_deadline_us_ < wake) wake = op_deadline_us_;
+  } else if (tx_count_ > 0 && ranging_busy_until_us() > now && ranging_busy_until_us() < wake) {
+    wake = ranging_busy_until_us();
+  }
+  if (radio_state_ == Radio::off && radio_retry_us_ > now && radio_retry_us_ < wake) wake = radio_retry_us_;
+  if (wake <= now) wake = now + 1000;
+  wake_at_us_ = wake;
+  const uint64_t dt = wake - now;
+  sched_.wait_event(id_, radio_.dio1_event(), static_cast<uint32_t>(dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : dt));
+}
+
+// What the radio finished (or not yet).
+void SbandTask::handle_radio(uint64_t now) {
+  switch (radio_state_) {
+    case Radio::off:
+      return;
+    case Radio::tx: {
+      const Status s = radio_.finish_tx();
+      if (s == Status::busy) return;
+      radio_state_ = Radio::off;
+      const bool was_schedule = !tx_is_queue_head_;
+      if (tx_is_queue_head_ && tx_count_ > 0) {
+        tx_head_ = (tx_head_ + 1) % kTxQueue;
+        --tx_count_;
+      }
+      if (s != Status::ok) {
+        ++stats_.tx_failures;
+        return;
+      }
+      ++stats_.frames_tx;
+      if (was_schedule) {
+        // Slots are timed from the frame's end, as the teammates time them.
+        size_t n = 0;
+        const uint64_t first = now + uint64_t{cfg_.schedule_offset_ms} * 1000;
+        for (size_t i = 0; i < cfg_.member_count; ++i) {
+          const uint8_t id = cfg_.members[i];
+          if (id == cfg_.own_id) continue;
+          slots_[n] = {first + uint64_t{n} * slot_ms_ * 1000 + uint64_t{cfg_.tolerance_ms} * 1000, id, true};
+          ++n;
+        }
+        slot_count_ = n;
+        slot_next_ = 0;
+        window_end_us_ = first + uint64_t{n} * slot_ms_ * 1000;
+      }
+      return;
+    }
+    case Radio::master:
+    case Radio::slave: {
+      const Result<drivers::Sx1280RangingResult> r = radio_.finish_ranging();
+      if (r.status() == Status::busy) return;
+      const bool master = radio_state_ == Radio::master;
+      radio_state_ = Radio::off;
+      SbandPeerStats* p = peer_stats_mut(op_peer_);
+      if (master) {
+        if (r.ok()) {
+          ++stats_.master_results;
+          on_range_result(r.value(), op_peer_, now);
+        } else {
+          ++stats_.master_failures;
+          if (p) ++p->bad_ranges;
+        }
+      } else {
+        r.ok() ? ++stats_.slave_responses : ++stats_.slave_timeouts;
+      }
+      return;
+    }
+    case Radio::rx:
+      for (int i = 0; i < kMaxPacketsPerRun; ++i) {
+        float rssi = 0;
+        const Result<drivers::Sx1280Packet> pk = radio_.read_packet(rxbuf_, sizeof rxbuf_);
+        if (pk.status() == Status::busy) break;
+        if (pk.status() == Status::crc_error) {
+          ++stats_.crc_errors;
+          continue;
+        }
+        if (!pk.ok()) {
+          if (pk.status() != Status::overflow) {
+            ++stats_.radio_errors;
+            radio_state_ = Radio::off;
+            break;
+          }
+          continue;
+        }
+        rssi = pk.value().rssi_dbm;
+        on_frame(rxbuf_, pk.value().length, rssi, now);
+      }
+      return;
+  }
+}
+
+// What the radio does next.
+void SbandTask::plan(uint64_t now) {
+  if (radio_.state() == drivers::Sx1280State::off) return;  // not initialised (retrying)
+  if (radio_state_ == Radio::tx || radio_state_ == Radio::master || radio_state_ == Radio::slave) return;
+  // A slot that is due.
+  while (slot_next_ < slot_count_ && now >= slots_[slot_next_].start_us) {
+    const uint64_t late_by = now - slots_[slot_next_].start_us;
+    if (late_by > uint64_t{cfg_.tolerance_ms} * 1000) {
+      ++stats_.slots_missed;
+      ++slot_next_;
+      continue;
+    }
+    start_slot(now);
+    return;
+  }
+  // The leader's cycle.
+  if (leading() && now >= next_cycle_us_ && slot_next_ >= slot_count_) {
+    send_schedule(now);
+    if (radio_state_ == Radio::tx) return;
+  }
+  if (tx_count_ > 0 && now >= ranging_busy_until_us()) {
+    if (start_tx_item(now)) return;
+  }
+  if (radio_state_ != Radio::rx) listen(now);
+}
+
+void SbandTask::listen(uint64_t now) {
+  if (radio_.start_rx(0) == Status::ok) {
+    radio_state_ = Radio::rx;
+  } else {
+    ++stats_.radio_errors;
+    radio_state_ = Radio::off;
+    radio_retry_us_ = now + kRadioRetryUs;
+  }
+}
+
+void SbandTask::start_slot(uint64_t now) {
+  const Slot s = slots_[slot_next_++];
+  drivers::Sx1280RangingConfig rc = cfg_.ranging;
+  Status st;
+  if (s.master) {
+    rc.address = s.peer;
+    st = radio_.start_ranging_master(rc);
+    ++stats_.master_exchanges;
+  } else {
+    rc.address = cfg_.own_id;
+    st = radio_.start_ranging_slave(rc, exchange_us_ + 2u * cfg_.tolerance_ms * 1000u);
+    ++stats_.slave_windows;
+  }
+  if (st != Status::ok) {
+    ++stats_.radio_errors;
+    if (s.master) {
+      ++stats_.master_failures;
+      if (SbandPeerStats* p = peer_stats_mut(s.peer)) ++p->bad_ranges;
+    }
+    radio_state_ = Radio::off;
+    radio_retry_us_ = now;
+    return;
+  }
+  op_peer_ = s.peer;
+  op_deadline_us_ = radio_.ranging_deadline_us();
+  radio_state_ = s.master ? Radio::master : Radio::slave;
+}
+
+bool SbandTask::start_tx_item(uint64_t now) {
+  const TxItem& it = txq_[tx_head_];
+  const uint32_t toa = drivers::Sx1280::time_on_air_us(cfg_.lora.spreading_factor, cfg_.lora.bandwidth,
+                                                       cfg_.lora.coding_rate, cfg_.lora.preamble_symbols,
+                                                       cfg_.lora.crc, it.len);
+  const uint64_t slot = next_slot_us();
+  const uint64_t slot_start = slot == core::Scheduler::kNever ? slot : slot - (slots_[slot_next_].master ? uint64_t{cfg_.tolerance_ms} * 1000 : 0);
+  if (now + toa + kTxGuardUs > slot_start || (leading() && now + toa + kTxGuardUs > next_cycle_us_ && now < next_cycle_us_)) {
+    ++stats_.tx_deferred;
+    return false;
+  }
+  const Result<uint32_t> r = radio_.start_tx(it.bytes, it.len);
+  if (!r.ok()) {
+    ++stats_.tx_failures;
+    ++stats_.radio_errors;
+    tx_head_ = (tx_head_ + 1) % kTxQueue;  // dropped: a resend is TeamKnowledge's business
+    --tx_count_;
+    radio_state_ = Radio::off;
+    radio_retry_us_ = now + kRadioRetryUs;
+    return false;
+  }
+  radio_state_ = Radio::tx;
+  tx_is_queue_head_ = true;
+  op_deadline_us_ = radio_.tx_deadline_us();
+  return true;
+}
+
+bool SbandTask::queue_bytes(const uint8_t* b, size_t len, bool front) {
+  if (len == 0 || len > comms::kCrosslinkMaxFrame) return false;
+  if (tx_count_ >= kTxQueue) {
+    ++stats_.tx_queue_full;
+    return false;
+  }
+  // The head may be on the air: a front insertion goes behind it then.
+  size_t at;
+  if (front && !(radio_state_ == Radio::tx && tx_is_queue_head_)) {
+    tx_head_ = (tx_head_ + kTxQueue - 1) % kTxQueue;
+    at = tx_head_;
+  } else if (front && tx_count_ > 0) {
+    // Insert after the head: shift the rest back by one.
+    for (size_t i = tx_count_; i > 1; --i) txq_[(tx_head_ + i) % kTxQueue] = txq_[(tx_head_ + i - 1) % kTxQueue];
+    at = (tx_head_ + 1) % kTxQueue;
+  } else {
+    at = (tx_head_ + tx_count_) % kTxQueue;
+  }
+  txq_[at].len = static_cast<uint8_t>(len);
+  for (size_t i = 0; i < len; ++i) txq_[at].bytes[i] = b[i];
+  ++tx_count_;
+  return true;
+}
+
+bool SbandTask::queue(const comms::CrosslinkFrame& f, bool front) {
+  const Result<size_t> n = comms::encode_crosslink(f, key_, txbuf_, sizeof txbuf_);
+  if (!n.ok()) {
+    ++stats_.tx_failures;
+    return false;
+  }
+  return queue_bytes(txbuf_, n.value(), front);
+}
+
+// ---------------------------------------------------------------- schedule
+
+void SbandTask::check_leader(uint64_t now) {
+  if (leading()) return;
+  const uint64_t silent = uint64_t{cfg_.silent_cycles} * cfg_.cycle_ms * 1000 + uint64_t{cfg_.cycle_ms} * 100;
+  if (now < last_schedule_us_ + silent) return;
+  // The next in the configured order takes over.
+  size_t at = 0;
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (cfg_.members[i] == leader_) at = i;
+  leader_ = cfg_.members[(at + 1) % cfg_.member_count];
+  ++stats_.leader_changes;
+  last_schedule_us_ = now;
+  if (leading()) {
+    ++stats_.takeovers;
+    next_cycle_us_ = now;
+  }
+  LineWriter<96> w;
+  w.str("SBAND").kv("node", node_).str(" leader=").u64(leader_).str(" reason=silence");
+  console_.line(w);
+}
+
+void SbandTask::send_schedule(uint64_t now) {
+  next_cycle_us_ += uint64_t{cfg_.cycle_ms} * 1000;
+  if (next_cycle_us_ <= now) next_cycle_us_ = now + uint64_t{cfg_.cycle_ms} * 1000;
+  ++stats_.cycles;
+  comms::RangingSchedule s;
+  s.leader = cfg_.own_id;
+  s.next_leader = cfg_.own_id;
+  s.schedule_seq = ++schedule_seq_;
+  s.slot_ms = slot_ms_;
+  s.rounds = 1;
+  for (size_t i = 0; i < cfg_.member_count && s.count < comms::kScheduleMaxPeers; ++i)
+    if (cfg_.members[i] != cfg_.own_id) s.peers[s.count++] = cfg_.members[i];
+  if (s.count == 0) return;
+  // start_gps_ms: the leader's GPS time of the first slot, for the log and
+  // the ground; the teammates time the slots from the frame's end instead.
+  const uint32_t toa_est = drivers::Sx1280::time_on_air_us(cfg_.lora.spreading_factor, cfg_.lora.bandwidth,
+                                                           cfg_.lora.coding_rate, cfg_.lora.preamble_symbols,
+                                                           cfg_.lora.crc,
+                                                           comms::kCrosslinkOverhead + comms::kScheduleFixedSize + s.count);
+  bool known = false;
+  const double t = gps_s(now, known);
+  uint64_t start_ms = (known ? static_cast<uint64_t>(t * 1000.0) : comms::kCrosslinkGpsMsMin + now / 1000) +
+                      toa_est / 1000 + cfg_.schedule_offset_ms;
+  if (!comms::gps_ms_ok(start_ms)) start_ms = comms::kCrosslinkGpsMsMin;
+  s.start_gps_ms = start_ms;
+  frame_.header = {};
+  frame_.header.type = comms::CrosslinkType::ranging_schedule;
+  frame_.header.source = cfg_.own_id;
+  frame_.header.destination = comms::kCrosslinkBroadcast;
+  const Result<uint64_t> sq = seq_.next();
+  if (!sq.ok()) return;
+  frame_.header.sequence = sq.value();
+  frame_.message.set(s);
+  const Result<size_t> n = comms::encode_crosslink(frame_, key_, txbuf_, sizeof txbuf_);
+  if (!n.ok()) return;
+  last_schedule_us_ = now;
+  const Result<uint32_t> r = radio_.start_tx(txbuf_, n.value());
+  if (!r.ok()) {
+    ++stats_.tx_failures;
+    ++stats_.radio_errors;
+    radio_state_ = Radio::off;
+    radio_retry_us_ = now + kRadioRetryUs;
+    return;
+  }
+  ++stats_.schedules_sent;
+  radio_state_ = Radio::tx;
+  tx_is_queue_head_ = false;
+  op_deadline_us_ = radio_.tx_deadline_us();
+}
+
+void SbandTask::on_schedule(const comms::CrosslinkFrame& f, uint64_t now) {
+  const comms::RangingSchedule& s = f.message.schedule;
+  if (f.header.source != s.leader || !member(s.leader)) {
+    ++stats_.schedules_ignored;
+    return;
+  }
+  if (leading()) {
+    if (rank(s.leader) >= rank(cfg_.own_id)) {
+      ++stats_.schedules_ignored;  // it should step down when it hears ours
+      return;
+    }
+    ++stats_.step_downs;
+    slot_count_ = slot_next_ = 0;  // our own pending slots, if any, are dropped
+  }
+  if (s.leader != leader_) {
+    leader_ = s.leader;
+    ++stats_.leader_changes;
+  }
+  ++stats_.schedules_heard;
+  last_schedule_us_ = now;
+  if (s.schedule_seq > schedule_seq_) schedule_seq_ = s.schedule_seq;
+  const uint64_t first = now + uint64_t{cfg_.schedule_offset_ms} * 1000;
+  slot_count_ = slot_next_ = 0;
+  for (size_t i = 0; i < s.count; ++i) {
+    if (s.peers[i] != cfg_.own_id) continue;
+    slots_[0] = {first + uint64_t{i} * s.slot_ms * 1000, s.leader, false};
+    slot_count_ = 1;
+  }
+  window_end_us_ = first + uint64_t{s.count} * s.slot_ms * 1000 * s.rounds;
+}
+
+// ---------------------------------------------------------------- ranging
+
+void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t peer, uint64_t now) {
+  size_t idx = kSbandMaxMembers;
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (cfg_.members[i] == peer) idx = i;
+  if (idx == kSbandMaxMembers) return;
+  SbandPeerStats& ps = peers_[idx];
+  ++ps.good_ranges;
+  ps.last_raw = r.raw;
+  ps.last_fei_hz = r.freq_error_hz;
+  const double raw_m = r.distance_mm / 1000.0;
+  bool known = false;
+  const double t = gps_s(now, known);
+
+  flight_log::RangeRecord rec;
+  rec.gps_ms = known ? static_cast<uint64_t>(t * 1000.0) : 0;
+  rec.peer = peer;
+  rec.sf = r.spreading_factor;
+  rec.bw = ranging_bw_code(r.bandwidth);
+  rec.raw = r.raw;
+  rec.distance_mm = r.distance_mm;
+  rec.rssi_dbm = r.rssi_dbm;
+  rec.freq_error_hz = r.freq_error_hz;
+  rec.calibration = r.calibration;
+
+  // Both ends' states: the own filter and the teammate's shared state, each
+  // carried linearly to the exchange's time.
+  const nav::OrbitEkf<float>* own = nav_.own_filter();
+  const nav::TeamKnowledge::Peer* tp = team_.peer(peer);
+  nav::Vec3 peer_r{};
+  double peer_var = 0;
+  bool peer_ok = false;
+  if (known && tp != nullptr && tp->theirs.valid() && std::fabs(t - tp->theirs.time_s()) < 5.0) {
+    peer_r = tp->theirs.position() + tp->theirs.velocity() * (t - tp->theirs.time_s());
+    const double s = tp->theirs.origin().pos_sigma_m;
+    peer_var = s * s;
+    peer_ok = true;
+  }
+  if (peer_ok && own != nullptr && own->initialised() && std::fabs(t - own->time_s()) < 5.0) {
+    const nav::Vec3 own_r = own->position() + own->velocity() * (t - own->time_s());
+    const nav::Vec3 d = own_r - peer_r;
+    const double ref = nav::norm(d);
+    if (ref > 1.0) {
+      const double u[3] = {d.x / ref, d.y / ref, d.z / ref};
+      double var = peer_var;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) var += u[i] * static_cast<double>(own->covariance(i, j)) * u[j];
+      if (cal_[idx].add(raw_m, ref, var)) ++stats_.calibration_pairs;
+      rec.reference_mm = clamp_i32(ref * 1000.0);
+      rec.flags |= flight_log::kRangeFlagReference;
+    }
+  }
+  const double cal_m = cal_[idx].calibrated(raw_m);
+  rec.calibrated_mm = clamp_i32(cal_m * 1000.0);
+
+  // Relative navigation: only a satellite without GPS (the chaser) lets
+  // ranges into its own filter; a GPS filter is never coupled to them.
+  if (cfg_.chaser && peer_ok) {
+    nav::OrbitEkf<float>* f = nav_.relative_filter();
+    if (f != nullptr && f->initialised() && t >= f->time_s() && t - f->time_s() < 30.0) {
+      if (t - env_time_s_ > 60.0 || t < env_time_s_) {
+        const double week = std::floor(t / 604800.0);
+        const double jd = nav::julian_date_of_gps(static_cast<uint32_t>(week), t - week * 604800.0);
+        env_ = {nav::sun_position(jd), nav::moon_position(jd)};
+        env_time_s_ = t;
+      }
+      f->predict_to(t, env_);
+      const double var = cfg_.calibration.sigma_raw_m * cfg_.calibration.sigma_raw_m +
+                         cal_[idx].calibrated_variance(raw_m) + peer_var;
+      if (f->update_range(peer_r, cal_m, var)) {
+        ++stats_.relative_updates;
+        rec.flags |= flight_log::kRangeFlagChaser;
+      }
+    }
+  }
+
+  LineWriter<192> w;
+  w.str("RANGE").kv("node", node_).kv("peer", peer).str(" raw=").i64(r.raw).str(" mm=").i64(r.distance_mm);
+  w.str(" cal_mm=").i64(rec.calibrated_mm).str(" rssi=").fixed(static_cast<int64_t>(std::lround(r.rssi_dbm * 10.0f)), 1);
+  w.str(" fei=").i64(r.freq_error_hz).kv("t_ms", now / 1000);
+  console_.line(w);
+  if (range_sink_ != nullptr) range_sink_->on_range(rec, now);
+}
+
+// ---------------------------------------------------------------- crosslink
+
+void SbandTask::on_frame(const uint8_t* buf, size_t len, float rssi, uint64_t now) {
+  ++stats_.frames_rx;
+  const comms::CrosslinkVerdict v = rx_.receive(buf, len, frame_);
+  if (!v.accepted) {
+    ++stats_.frames_rejected;
+    // A duplicate the sender resent because our ack was lost: ack again, never act again.
+    if (v.authentic && v.reason == comms::CrosslinkReject::replay &&
+        (frame_.header.flags & comms::kCrosslinkAckRequested) != 0 &&
+        frame_.header.type != comms::CrosslinkType::ack) {
+      ++stats_.replays_acked;
+    } else {
+      return;
+    }
+  } else {
+    if (SbandPeerStats* p = peer_stats_mut(frame_.header.source)) {
+      ++p->good_frames;
+      p->last_frame_ms = frame_ms(now);
+      p->last_rssi_dbm = rssi;
+    }
+    bool known = false;
+    const double t = gps_s(now, known);
+    switch (frame_.header.type) {
+      case comms::CrosslinkType::state_share: {
+        const comms::StateEstimate e = comms::dequantise_state(frame_.message.state);
+        nav::SharedState s;
+        s.id = frame_.header.source;
+        s.t_s = static_cast<double>(e.gps_ms) / 1000.0;
+        s.r = {e.r_m[0], e.r_m[1], e.r_m[2]};
+        s.v = {e.v_mps[0], e.v_mps[1], e.v_mps[2]};
+        s.params = {e.drag_b, e.srp_c};
+        s.pos_sigma_m = static_cast<float>(std::fmax(e.sigma[0], std::fmax(e.sigma[1], e.sigma[2])));
+        s.vel_sigma_mps = static_cast<float>(std::fmax(e.sigma[3], std::fmax(e.sigma[4], e.sigma[5])));
+        team_.on_state(s, known ? t : s.t_s);
+        ++stats_.states_received;
+        break;
+      }
+      case comms::CrosslinkType::ack:
+        ++stats_.acks_received;
+        if (frame_.message.ack.acked_type == comms::CrosslinkType::state_share && known)
+          team_.on_ack(frame_.header.source, static_cast<uint16_t>(frame_.message.ack.acked_sequence), t);
+        break;
+      case comms::CrosslinkType::ranging_schedule:
+        on_schedule(frame_, now);
+        break;
+      case comms::CrosslinkType::relay:
+        on_relay(frame_, now);
+        break;
+      case comms::CrosslinkType::bulk:
+        ++stats_.bulk_chunks;  // receive-and-ack only: reassembly is the sink's (not done yet)
+        if (relay_sink_ != nullptr) relay_sink_->on_bulk_chunk(frame_.message.bulk, frame_.header.source, now);
+        break;
+      case comms::CrosslinkType::range_calibration: {
+        // A teammate's fit sets nothing here: logged and counted for the ground.
+        ++stats_.calibrations_heard;
+        if (SbandPeerStats* p = peer_stats_mut(frame_.header.source)) ++p->calibrations_heard;
+        LineWriter<128> w;
+        w.str("XCAL").kv("node", node_).kv("from", frame_.header.source).kv("peer", frame_.message.calibration.peer);
+        w.str(" scale_ppb=").i64(frame_.message.calibration.scale_ppb);
+        w.str(" offset_mm=").i64(frame_.message.calibration.offset_mm);
+        console_.line(w);
+        break;
+      }
+    }
+    if ((frame_.header.flags & comms::kCrosslinkAckRequested) == 0 || frame_.header.type == comms::CrosslinkType::ack)
+      return;
+  }
+  // The ack: to the frame's source, for its type and sequence.
+  comms::CrosslinkAck a;
+  a.acked_type = frame_.header.type;
+  a.acked_sequence = frame_.header.sequence;
+  a.received = rx_.peers().received_before(frame_.header.source, frame_.header.sequence);
+  const uint8_t to = frame_.header.source;
+  const Result<uint64_t> sq = seq_.next();
+  if (!sq.ok()) return;
+  comms::CrosslinkFrame& f = frame_;
+  f.header = {};
+  f.header.type = comms::CrosslinkType::ack;
+  f.header.source = cfg_.own_id;
+  f.header.destination = to;
+  f.header.sequence = sq.value();
+  f.message.set(a);
+  if (queue(f, true)) ++stats_.acks_sent;
+}
+
+void SbandTask::on_relay(const comms::CrosslinkFrame& f, uint64_t now) {
+  const comms::RelayMessage& m = f.message.relay;
+  for (const Seen& s : seen_)
+    if (s.origin == m.origin && s.id == m.message_id) {
+      ++stats_.relays_duplicate;
+      return;
+    }
+  seen_[seen_next_] = {m.origin, m.message_id};
+  seen_next_ = (seen_next_ + 1) % kRelaySeen;
+  if (m.origin == cfg_.own_id) return;  // our own, echoed (the table forgot it)
+  ++stats_.relays_to_ground;
+  if (relay_sink_ != nullptr) relay_sink_->on_ground_relay(m, f.header.source, now);
+  if (m.hop_limit == 0) return;
+  comms::CrosslinkFrame& out = frame_;  // f aliases frame_: the message is kept, the header rewritten
+  const uint8_t hops = static_cast<uint8_t>(m.hop_limit - 1);
+  const Result<uint64_t> sq = seq_.next();
+  if (!sq.ok()) return;
+  out.header = {};
+  out.header.type = comms::CrosslinkType::relay;
+  out.header.source = cfg_.own_id;
+  out.header.destination = comms::kCrosslinkBroadcast;
+  out.header.sequence = sq.value();
+  out.message.relay.hop_limit = hops;
+  if (queue(out)) ++stats_.relays_forwarded;
+}
+
+bool SbandTask::send_relay(uint8_t kind, const uint8_t* data, size_t len, uint64_t now_us) {
+  (void)now_us;
+  if (data == nullptr || len == 0 || len > comms::kRelayMaxPayload) return false;
+  const Result<uint64_t> sq = seq_.next();
+  if (!sq.ok()) return false;
+  comms::RelayMessage m;
+  m.origin = cfg_.own_id;
+  m.hop_limit = cfg_.relay_hops > comms::kRelayMaxHops ? comms::kRelayMaxHops : cfg_.relay_hops;
+  m.kind = kind;
+  m.message_id = sq.value();
+  m.length = static_cast<uint8_t>(len);
+  for (size_t i = 0; i < len; ++i) m.payload[i] = data[i];
+  frame_.header = {};
+  frame_.header.type = comms::CrosslinkType::relay;
+  frame_.header.source = cfg_.own_id;
+  frame_.header.destination = comms::kCrosslinkBroadcast;
+  frame_.header.sequence = sq.value();
+  frame_.message.set(m);
+  if (!queue(frame_)) return false;
+  seen_[seen_next_] = {m.origin, m.message_id};
+  seen_next_ = (seen_next_ + 1) % kRelaySeen;
+  ++stats_.relays_originated;
+  return true;
+}
+
+void SbandTask::tick_team(uint64_t now) {
+  const nav::OrbitEkf<float>* f = nav_.own_filter();
+  bool known = false;
+  const double t = gps_s(now, known);
+  if (f == nullptr || !f->initialised() || !known) return;  // nothing to share
+  if (t - env_time_s_ > 60.0 || t < env_time_s_) {
+    const double week = std::floor(t / 604800.0);
+    const double jd = nav::julian_date_of_gps(static_cast<uint32_t>(week), t - week * 604800.0);
+    env_ = {nav::sun_position(jd), nav::moon_position(jd)};
+    env_time_s_ = t;
+  }
+  nav::SharedState own;
+  own.id = cfg_.own_id;
+  own.t_s = f->time_s();
+  own.r = f->position();
+  own.v = f->velocity();
+  own.params = f->params();
+  double sig[8];
+  for (int i = 0; i < 8; ++i) {
+    const double c = static_cast<double>(f->covariance(i, i));
+    sig[i] = c > 0 ? std::sqrt(c) : 0.0;
+  }
+  own.pos_sigma_m = static_cast<float>(std::fmax(sig[0], std::fmax(sig[1], sig[2])));
+  own.vel_sigma_mps = static_cast<float>(std::fmax(sig[3], std::fmax(sig[4], sig[5])));
+  const nav::TeamKnowledge::Action a = team_.tick(t, own, env_);
+  if (a == nav::TeamKnowledge::Action::none) return;
+  if (a == nav::TeamKnowledge::Action::resend && have_last_state_) {
+    // The identical bytes: the teammate that has it already acks its replay.
+    if (queue_bytes(last_state_.bytes, last_state_.len)) {
+      ++stats_.resends;
+      team_.on_sent(last_shared_, last_share_seq_, t);
+    }
+    return;
+  }
+  comms::StateEstimate e;
+  e.gps_ms = static_cast<uint64_t>(std::llround(own.t_s * 1000.0));
+  e.r_m[0] = own.r.x, e.r_m[1] = own.r.y, e.r_m[2] = own.r.z;
+  e.v_mps[0] = own.v.x, e.v_mps[1] = own.v.y, e.v_mps[2] = own.v.z;
+  e.drag_b = own.params.drag_b;
+  e.srp_c = own.params.srp_c;
+  for (int i = 0; i < 8; ++i) e.sigma[i] = sig[i];
+  const Result<comms::StateShare> q = comms::quantise_state(e);
+  if (!q.ok()) return;
+  const Result<uint64_t> sq = seq_.next();
+  if (!sq.ok()) return;
+  frame_.header = {};
+  frame_.header.type = comms::CrosslinkType::state_share;
+  frame_.header.flags = comms::kCrosslinkAckRequested;
+  frame_.header.source = cfg_.own_id;
+  frame_.header.destination = comms::kCrosslinkBroadcast;
+  frame_.header.sequence = sq.value();
+  frame_.message.set(q.value());
+  const Result<size_t> n = comms::encode_crosslink(frame_, key_, last_state_.bytes, sizeof last_state_.bytes);
+  if (!n.ok()) return;
+  last_state_.len = static_cast<uint8_t>(n.value());
+  have_last_state_ = true;
+  if (!queue_bytes(last_state_.bytes, last_state_.len)) return;
+  last_shared_ = own;
+  last_share_seq_ = static_cast<uint16_t>(sq.value());
+  team_.on_sent(own, last_share_seq_, t);
+  ++stats_.states_sent;
+}
+
+// ---------------------------------------------------------------- status
+
+size_t SbandTask::teammates(uint8_t* ids, size_t max) const {
+  size_t n = 0;
+  for (size_t i = 0; i < cfg_.member_count && n < max; ++i) {
+    const SbandPeerStats& p = peers_[i];
+    if (p.id == cfg_.own_id) continue;
+    if (p.good_frames == 0 && p.good_ranges == 0 && p.bad_ranges == 0) continue;
+    ids[n++] = p.id;
+  }
+  return n;
+}
+
+bool SbandTask::range_summary(uint8_t peer, comms::RangeSummary& out) const {
+  const SbandPeerStats* p = peer_stats(peer);
+  if (p == nullptr) return false;
+  out.good_exchanges = p->good_ranges;
+  out.bad_exchanges = p->bad_ranges;
+  out.last_range_raw = static_cast<uint32_t>(p->last_raw) & 0xFFFFFFu;
+  out.freq_error_raw = static_cast<uint32_t>(p->last_fei_hz) & 0xFFFFFFu;
+  return true;
+}
+
+bool SbandTask::crosslink_summary(uint8_t peer, comms::CrosslinkSummary& out) const {
+  const SbandPeerStats* p = peer_stats(peer);
+  if (p == nullptr) return false;
+  out.good_uhf = 0;  // the UHF side is not this task's
+  out.good_sband = p->good_frames;
+  out.last_time_ms = p->last_frame_ms;
+  out.uhf_rssi_dbm = -137.0;
+  out.sband_rssi_dbm = p->last_rssi_dbm;
+  return true;
+}
+
+void SbandTask::stats_line(uint64_t now) {
+  const drivers::Sx1280Counters& c = radio_.counters();
+  LineWriter<320> w;
+  w.str("SBAND").kv("node", node_).kv("leader", leader_).kv("cycles", stats_.cycles);
+  w.kv("sched_tx", stats_.schedules_sent).kv("sched_rx", stats_.schedules_heard);
+  w.kv("ranges", stats_.master_results).kv("range_fail", stats_.master_failures);
+  w.kv("slave_ok", stats_.slave_responses).kv("slave_to", stats_.slave_timeouts).kv("missed", stats_.slots_missed);
+  w.kv("rx", stats_.frames_rx).kv("rej", stats_.frames_rejected).kv("tx", stats_.frames_tx);
+  w.kv("tx_fail", stats_.tx_failures).kv("acks", stats_.acks_sent).kv("states", stats_.states_sent);
+  w.kv("resends", stats_.resends).kv("relays", stats_.relays_forwarded).kv("radio_err", stats_.radio_errors);
+  w.kv("busy_to", c.busy_timeouts).kv("t_ms", now / 1000);
+  console_.line(w);
+}
+
+}  // namespace swarmsat::tasks
