@@ -127,7 +127,28 @@ uint64_t SbandTask::next_slot_us() const {
 // The radio must stay off the air from the first pending slot's start (the
 // slave's listening start; a master's start is `tolerance` later) to the end
 // of the schedule's ranging window.
-uint64_t SbandTask::ranging_busy_until_us() const { return slot_next_ < slot_count_ ? window_end_us_ : 0; }
+uint64_t SbandTask::ranging_busy_until_us() const { return window_end_us_; }
+
+size_t SbandTask::own_index() const {
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (cfg_.members[i] == cfg_.own_id) return i;
+  return 0;
+}
+
+// The earliest time >= now at which a frame of toa_us may start in our own
+// turn: turns of turn_ms, round-robin in member order from the end of the
+// last ranging window (before any schedule: from time 0 of our own clock).
+uint64_t SbandTask::next_turn_us(uint64_t now, uint32_t toa_us) const {
+  const uint64_t turn = uint64_t{cfg_.turn_ms} * 1000;
+  const uint64_t round = turn * cfg_.member_count;
+  if (turn == 0 || round == 0 || toa_us + kTxGuardUs > turn) return now;
+  const uint64_t ref = window_end_us_;
+  if (now < ref) return ref + own_index() * turn;
+  const uint64_t rel = now - ref;
+  const uint64_t mine = (rel / round) * round + own_index() * turn;  // our turn in this round
+  if (rel >= mine && rel + toa_us + kTxGuardUs <= mine + turn) return now;
+  return ref + (rel < mine ? mine : mine + round);
+}
 
 // ---------------------------------------------------------------- run
 
@@ -136,7 +157,7 @@ void SbandTask::run(const core::RunContext& ctx) {
   if (!started_) {
     started_ = true;
     last_schedule_us_ = now;
-    next_cycle_us_ = now;
+    next_cycle_us_ = now + uint64_t{cfg_.first_cycle_ms} * 1000;
     next_tick_us_ = now + kTickUs;
     next_stats_us_ = now + uint64_t{cfg_.stats_period_ms} * 1000;
   }
@@ -173,8 +194,13 @@ void SbandTask::run(const core::RunContext& ctx) {
   }
   if (radio_state_ == Radio::tx || radio_state_ == Radio::master || radio_state_ == Radio::slave) {
     if (op_deadline_us_ < wake) wake = op_deadline_us_;
-  } else if (tx_count_ > 0 && ranging_busy_until_us() > now && ranging_busy_until_us() < wake) {
-    wake = ranging_busy_until_us();
+  } else if (tx_count_ > 0) {
+    const uint64_t t = next_turn_us(now, 0);
+    if (t > now && t < wake) wake = t;
+  }
+  if (leading() && next_cycle_us_ <= now) {
+    const uint64_t t = next_turn_us(now, 0);  // the schedule waits for our turn too
+    if (t > now && t < wake) wake = t;
   }
   if (radio_state_ == Radio::off && radio_retry_us_ > now && radio_retry_us_ < wake) wake = radio_retry_us_;
   if (wake <= now) wake = now + 1000;
@@ -278,7 +304,10 @@ void SbandTask::plan(uint64_t now) {
     return;
   }
   // The leader's cycle.
-  if (leading() && now >= next_cycle_us_ && slot_next_ >= slot_count_) {
+  if (leading() && now >= next_cycle_us_ && now >= window_end_us_ &&
+      next_turn_us(now, drivers::Sx1280::time_on_air_us(cfg_.lora.spreading_factor, cfg_.lora.bandwidth,
+                                                        cfg_.lora.coding_rate, cfg_.lora.preamble_symbols,
+                                                        cfg_.lora.crc, comms::kCrosslinkMaxFrame)) == now) {
     send_schedule(now);
     if (radio_state_ == Radio::tx) return;
   }
@@ -332,8 +361,9 @@ bool SbandTask::start_tx_item(uint64_t now) {
                                                        cfg_.lora.coding_rate, cfg_.lora.preamble_symbols,
                                                        cfg_.lora.crc, it.len);
   const uint64_t slot = next_slot_us();
-  const uint64_t slot_start = slot == core::Scheduler::kNever ? slot : slot - (slots_[slot_next_].master ? uint64_t{cfg_.tolerance_ms} * 1000 : 0);
-  if (now + toa + kTxGuardUs > slot_start || (leading() && now + toa + kTxGuardUs > next_cycle_us_ && now < next_cycle_us_)) {
+  const uint64_t slot_start =
+      slot == core::Scheduler::kNever ? slot : slot - (slots_[slot_next_].master ? uint64_t{cfg_.tolerance_ms} * 1000 : 0);
+  if (now + toa + kTxGuardUs > slot_start || next_turn_us(now, toa) != now) {
     ++stats_.tx_deferred;
     return false;
   }

@@ -47,6 +47,11 @@ struct SbandConfig {
   bool chaser = false;          // no GPS: ranges update the own filter (relative navigation)
   uint32_t stats_period_ms = 60000;
   uint8_t relay_hops = 2;       // hop limit of relays this satellite originates
+  // Crosslink TX turns: after each schedule's ranging window, members take
+  // turns of this length in the configured order (a 255-byte frame is 10.6 ms
+  // at SF5 / 1625 kHz), timed from the window's end as every member sees it.
+  uint16_t turn_ms = 20;
+  uint32_t first_cycle_ms = 1000;  // the leader's first schedule, after start (teammates boot)
   drivers::Sx1280LoraConfig lora = drivers::sx1280_crosslink_config();
   drivers::Sx1280RangingConfig ranging = drivers::sx1280_ranging_config();
   nav::TeamConfig team{};
@@ -180,6 +185,8 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   void start_slot(uint64_t now_us);
   uint64_t next_slot_us() const;
   uint64_t ranging_busy_until_us() const;
+  uint64_t next_turn_us(uint64_t now_us, uint32_t toa_us) const;
+  size_t own_index() const;
   size_t rank(uint8_t id) const;
   bool member(uint8_t id) const;
   SbandPeerStats* peer_stats_mut(uint8_t id);

@@ -1,0 +1,743 @@
+// The S-band task (firmware/tasks/sband_task) on two and three satellites,
+// each with the real SX1280 driver over its own simulator model
+// (port_host/sim/devices/sx1280_model), linked by an in-test S-band channel:
+// a LoRa frame reaches every other listening model at the end of its time on
+// air plus the propagation delay (unless the test's link matrix or drop rule
+// says otherwise); a ranging request reaches every other model, and the one
+// that answers gets the master a ranging answer with the true distance, each
+// unit's affine error being its model's Params. The true orbits are the
+// test's own OrbitEkf instances (the satellites' "nav filters"), stepped each
+// GPS second; the true distance is taken between them, carried linearly to
+// the exchange's time. One simulated clock drives everything: each task runs
+// when its DIO1 rises or its deadline comes, as the scheduler would do.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "firmware/app/console.hpp"
+#include "firmware/comms/crosslink_frame.hpp"
+#include "firmware/core/scheduler.hpp"
+#include "firmware/drivers/sx1280/sx1280.hpp"
+#include "firmware/nav/orbit_ekf.hpp"
+#include "firmware/nav/solar_system.hpp"
+#include "firmware/nav/time_frames.hpp"
+#include "firmware/tasks/sband_task.hpp"
+#include "hal/gpio.hpp"
+#include "hal/spi.hpp"
+#include "port_host/sim/devices/sx1280_model.hpp"
+#include "support/fake_hal.hpp"
+#include "support/sx1276_bench.hpp"  // WaitLog
+#include "support/test_key.hpp"
+
+namespace {
+
+using hal::Status;
+using swarmsat::drivers::Sx1280;
+using swarmsat::sim::Sx1280Model;
+using swarmsat::test::FakeClock;
+using swarmsat::test::WaitLog;
+namespace comms = swarmsat::comms;
+namespace nav = swarmsat::nav;
+namespace tasks = swarmsat::tasks;
+namespace fl = swarmsat::flight_log;
+
+constexpr hal::EventMask kDio1Event = 1u << 4;
+constexpr double kT0 = 1.40e9;  // GPS seconds at spacecraft time 0 (2024-05)
+constexpr uint8_t kIds[3] = {0x3A, 0x3B, 0x3C};
+
+const comms::KeyRef& crosslink_key() {
+  static uint8_t k[comms::kDerivedKeySize] = {};
+  static const comms::KeyRef ref = [] {
+    (void)comms::derive_crosslink_key(swarmsat::test::kTestKeyRef, k);
+    return comms::KeyRef{k, sizeof k};
+  }();
+  return ref;
+}
+
+struct OnAir {
+  uint64_t start_us, end_us;
+  int from;
+  bool ranging;
+};
+
+// The satellites' truth and "nav filters" (the same objects: filter = truth).
+struct Orbits {
+  std::vector<nav::OrbitEkf<float>> f;
+  double t = 0;  // GPS seconds of every filter
+  nav::ForceEnv env{};
+  void init(size_t n, double t0) {
+    nav::EkfConfig c;
+    c.sigma_pos_m = 0.5;
+    c.sigma_vel_mps = 0.01;
+    f.assign(n, nav::OrbitEkf<float>(c));
+    const double week = std::floor(t0 / 604800.0);
+    const double jd = nav::julian_date_of_gps(static_cast<uint32_t>(week), t0 - week * 604800.0);
+    env = {nav::sun_position(jd), nav::moon_position(jd)};
+    const nav::Vec3 r0{6878e3, 0, 0}, v0{0, 7612.6, 0};
+    // Teammates a few tens of km along the track, drifting apart radially
+    // and out of plane so the distances sweep some km in a few minutes.
+    const nav::Vec3 dr[3] = {{0, 0, 0}, {0, -15e3, 0}, {0, 20e3, 5e3}};
+    const nav::Vec3 dv[3] = {{0, 0, 0}, {40, 0, 0}, {-20, 0, 15}};
+    for (size_t i = 0; i < n; ++i) f[i].initialise(t0, r0 + dr[i], v0 + dv[i], true);
+    t = t0;
+  }
+  void step_to(double t_s) {
+    while (t + 1.0 <= t_s + 1e-9) {
+      t += 1.0;
+      for (auto& x : f) x.predict_to(t, env);
+    }
+  }
+  // Carried from the last whole second with the two-body acceleration (mm over a second).
+  nav::Vec3 at(size_t i, double t_s) const {
+    const double dt = t_s - f[i].time_s();
+    const nav::Vec3 r = f[i].position();
+    const double rn = nav::norm(r);
+    return r + f[i].velocity() * dt + r * (-0.5 * 3.986004418e14 / (rn * rn * rn) * dt * dt);
+  }
+  double distance(size_t i, size_t j, double t_s) const { return nav::norm(at(i, t_s) - at(j, t_s)); }
+};
+
+class Channel;
+
+class ModelSpi final : public hal::SpiDevice {
+ public:
+  ModelSpi(Channel& w, Sx1280Model& m, FakeClock& c) : world_(w), model_(m), clock_(c) {}
+  Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override;
+  Status poll(const uint8_t*, uint8_t*, size_t, size_t, uint8_t, uint8_t, uint32_t, uint32_t) override {
+    return Status::not_supported;
+  }
+
+ private:
+  Channel& world_;
+  Sx1280Model& model_;
+  FakeClock& clock_;
+};
+
+class ModelPin final : public hal::GpioPin {
+ public:
+  enum class Role { reset, busy, dio1 };
+  ModelPin(Role r, Channel& w, Sx1280Model& m, FakeClock& c, WaitLog& log)
+      : role_(r), world_(w), model_(m), clock_(c), log_(log) {}
+  Status configure(hal::PinMode, hal::Edge) override { return Status::ok; }
+  void write(bool level) override {
+    driven_ = level;
+    if (role_ == Role::reset) model_.set_reset_line(clock_.now_us(), level);
+  }
+  bool read() override;
+  Status wait_level(bool want, uint32_t timeout_us) override;
+  hal::EventMask edge_event() const override { return role_ == Role::dio1 ? kDio1Event : 0; }
+  bool level() const {
+    if (role_ == Role::busy) return model_.busy();
+    if (role_ == Role::dio1) return model_.dio1();
+    return driven_;
+  }
+
+ private:
+  Role role_;
+  Channel& world_;
+  Sx1280Model& model_;
+  FakeClock& clock_;
+  WaitLog& log_;
+  bool driven_ = true;
+};
+
+// The S-band channel between N models.
+class Channel {
+ public:
+  explicit Channel(const Orbits& orbits) : orbits_(orbits) {}
+  void add(Sx1280Model* m) {
+    const int i = static_cast<int>(models_.size());
+    models_.push_back(m);
+    m->set_tx_listener([this, i](const Sx1280Model::TxFrame& f) {
+      air.push_back({f.start_us, f.end_us, i, false});
+      frames.push_back({i, f.payload});
+      for (int j = 0; j < static_cast<int>(models_.size()); ++j)
+        if (j != i && linked(i, j)) pending_.push_back({f.end_us + tau_us(i, j, f.end_us), Kind::packet, j, i, f, {}});
+    });
+    m->set_ranging_request_listener([this, i](const Sx1280Model::RangingRequest& r) {
+      for (int j = 0; j < static_cast<int>(models_.size()); ++j)
+        if (j != i && linked(i, j)) pending_.push_back({r.end_us + tau_us(i, j, r.end_us), Kind::request, j, i, {}, r});
+    });
+  }
+  bool linked(int i, int j) const { return !link_off[i][j]; }
+  double distance(int i, int j, uint64_t at_us) const { return orbits_.distance(i, j, kT0 + at_us / 1e6); }
+  uint64_t tau_us(int i, int j, uint64_t at_us) const {
+    return static_cast<uint64_t>(std::llround(distance(i, j, at_us) / 299792458.0 * 1e6));
+  }
+  uint64_t next_event_us() const {
+    uint64_t t = Sx1280Model::kNoEvent;
+    for (const Sx1280Model* m : models_) t = std::min(t, m->next_event_us());
+    for (const Ev& e : pending_) t = std::min(t, e.at);
+    return t;
+  }
+  void advance_to(uint64_t t) {
+    for (int guard = 0; guard < 100000; ++guard) {
+      auto it = std::min_element(pending_.begin(), pending_.end(), [](const Ev& x, const Ev& y) { return x.at < y.at; });
+      uint64_t models = Sx1280Model::kNoEvent;
+      for (const Sx1280Model* m : models_) models = std::min(models, m->next_event_us());
+      const uint64_t ev = it == pending_.end() ? Sx1280Model::kNoEvent : it->at;
+      const uint64_t next = std::min(models, ev);
+      if (next > t) break;
+      for (Sx1280Model* m : models_) m->advance_to(next);
+      if (ev == next) {
+        const Ev e = *it;
+        pending_.erase(it);
+        handle(e);
+      }
+    }
+    for (Sx1280Model* m : models_) m->advance_to(t);
+  }
+
+  std::vector<OnAir> air;  // every LoRa frame and ranging exchange, for the overlap check
+  struct Sent {
+    int from;
+    std::vector<uint8_t> bytes;
+  };
+  std::vector<Sent> frames;
+  struct Answer {
+    int master, slave;
+    uint64_t at_us;
+    double distance_m;
+  };
+  std::vector<Answer> answers;
+  bool link_off[3][3] = {};
+  // Return true to drop the frame from `from` to `to`.
+  std::function<bool(int from, int to, const std::vector<uint8_t>&, uint64_t at)> drop;
+  double snr_db = 10.0, rssi_dbm = -85.0;
+
+ private:
+  enum class Kind { packet, request, answer };
+  struct Ev {
+    uint64_t at;
+    Kind kind;
+    int to, from;
+    Sx1280Model::TxFrame frame;
+    Sx1280Model::RangingRequest request;
+  };
+  void handle(const Ev& e) {
+    Sx1280Model& to = *models_[e.to];
+    switch (e.kind) {
+      case Kind::packet: {
+        const Sx1280Model::RxState s = to.rx_state();
+        const bool same = s.listening && s.packet_type == Sx1280Model::PacketType::lora &&
+                          s.spreading_factor == e.frame.air.spreading_factor &&
+                          s.bandwidth_hz == e.frame.air.bandwidth_hz && s.frequency_hz == e.frame.frequency_hz;
+        if (same && !(drop && drop(e.from, e.to, e.frame.payload, e.at)))
+          (void)to.deliver(e.at, e.frame.payload, rssi_dbm, snr_db, true, 0.0);
+        break;
+      }
+      case Kind::request:
+        if (to.ranging_request_arrived(e.at, e.request, snr_db, rssi_dbm) == Sx1280Model::SlaveOutcome::answered) {
+          const uint64_t end = to.last_response_end_us() + tau_us(e.from, e.to, e.at);
+          air.push_back({e.request.start_us, end, e.from, true});
+          pending_.push_back({end, Kind::answer, e.from, e.to, {}, e.request});
+        }
+        break;
+      case Kind::answer: {
+        const double d = distance(e.to, e.from, e.at);
+        if (to.ranging_answer(e.at, {d, snr_db, snr_db, rssi_dbm, 0.0})) answers.push_back({e.to, e.from, e.at, d});
+        break;
+      }
+    }
+  }
+  const Orbits& orbits_;
+  std::vector<Sx1280Model*> models_;
+  std::vector<Ev> pending_;
+};
+
+Status ModelSpi::transfer(const uint8_t* tx, uint8_t* rx, size_t len) {
+  world_.advance_to(clock_.now_us());
+  std::vector<uint8_t> out(tx ? std::vector<uint8_t>(tx, tx + len) : std::vector<uint8_t>(len, 0));
+  std::vector<uint8_t> in(len, 0);
+  model_.transfer(clock_.now_us(), out.data(), in.data(), len);
+  if (rx) std::copy(in.begin(), in.end(), rx);
+  return Status::ok;
+}
+
+bool ModelPin::read() {
+  world_.advance_to(clock_.now_us());
+  return level();
+}
+
+Status ModelPin::wait_level(bool want, uint32_t timeout_us) {
+  const uint64_t deadline = clock_.now_us() + timeout_us;
+  Status result = Status::timeout;
+  for (int guard = 0; guard < 100000; ++guard) {
+    world_.advance_to(clock_.now_us());
+    if (level() == want) {
+      result = Status::ok;
+      break;
+    }
+    const uint64_t next = world_.next_event_us();
+    if (next > deadline) {
+      clock_.advance_to(deadline);
+      world_.advance_to(deadline);
+      result = level() == want ? Status::ok : Status::timeout;
+      break;
+    }
+    clock_.advance_to(next);
+  }
+  log_.waits.push_back({clock_.now_us(), timeout_us, result});
+  return result;
+}
+
+class Nav final : public tasks::SbandNavSource {
+ public:
+  Nav(const Orbits& o, size_t i) : orbits_(o), i_(i) {}
+  const nav::OrbitEkf<float>* own_filter() const override { return has_filter ? &orbits_.f[i_] : nullptr; }
+  bool gps_time_s(uint64_t now_us, double& t) const override {
+    t = kT0 + now_us / 1e6;
+    return true;
+  }
+  nav::OrbitEkf<float>* relative_filter() override { return relative; }
+  bool has_filter = true;
+  nav::OrbitEkf<float>* relative = nullptr;
+
+ private:
+  const Orbits& orbits_;
+  size_t i_;
+};
+
+struct Sinks final : tasks::RangeSink, tasks::RelaySink {
+  void on_range(const fl::RangeRecord& r, uint64_t) override { ranges.push_back(r); }
+  void on_ground_relay(const comms::RelayMessage& m, uint8_t via, uint64_t) override {
+    relays.push_back(m);
+    vias.push_back(via);
+  }
+  void on_bulk_chunk(const comms::BulkChunk&, uint8_t, uint64_t) override { ++bulk; }
+  std::vector<fl::RangeRecord> ranges;
+  std::vector<comms::RelayMessage> relays;
+  std::vector<uint8_t> vias;
+  int bulk = 0;
+};
+
+Sx1280Model::Params unit(uint64_t seed, double scale = 1.0, double offset = 0.0) {
+  Sx1280Model::Params p;
+  p.seed = seed;
+  p.range_scale = scale;
+  p.range_offset_m = offset;
+  return p;
+}
+
+// One satellite: model, driver, scheduler, console, nav, task.
+struct Sat {
+  Sat(Channel& ch, FakeClock& clock, const Orbits& orbits, size_t i, size_t n, const Sx1280Model::Params& p,
+      const tasks::SbandConfig& base)
+      : model(p),
+        spi(ch, model, clock),
+        reset(ModelPin::Role::reset, ch, model, clock, log),
+        busy(ModelPin::Role::busy, ch, model, clock, log),
+        dio1(ModelPin::Role::dio1, ch, model, clock, log),
+        drv(spi, reset, busy, dio1, clock),
+        power(clock),
+        sched(clock, power),
+        console(uart),
+        navsrc(orbits, i),
+        task(drv, sched, navsrc, console, names[i], crosslink_key(), 7, config(base, i, n)) {
+    ch.add(&model);
+    task.bind(sched.add(task, 1).value());
+    task.set_range_sink(&sinks);
+    task.set_relay_sink(&sinks);
+  }
+  static tasks::SbandConfig config(tasks::SbandConfig c, size_t i, size_t n) {
+    for (size_t k = 0; k < n; ++k) c.members[k] = kIds[k];
+    c.member_count = static_cast<uint8_t>(n);
+    c.own_id = kIds[i];
+    return c;
+  }
+  std::vector<std::string> lines(const char* prefix) const {
+    std::vector<std::string> out;
+    size_t at = 0;
+    while (at < uart.text.size()) {
+      size_t nl = uart.text.find('\n', at);
+      if (nl == std::string::npos) nl = uart.text.size();
+      const std::string l = uart.text.substr(at, nl - at);
+      if (l.rfind(prefix, 0) == 0) out.push_back(l);
+      at = nl + 1;
+    }
+    return out;
+  }
+  static constexpr const char* names[3] = {"littlefoot", "petrie", "cera"};
+  WaitLog log;
+  Sx1280Model model;
+  ModelSpi spi;
+  ModelPin reset, busy, dio1;
+  Sx1280 drv;
+  swarmsat::test::FakePower power;
+  swarmsat::core::Scheduler sched;
+  swarmsat::test::FakeUart uart;
+  swarmsat::app::Console console;
+  Nav navsrc;
+  Sinks sinks;
+  tasks::SbandTask task;
+  bool paused = false;
+  bool dio1_was = false;
+  bool ran = false;
+  uint32_t runs = 0;
+};
+
+class SbandTest : public ::testing::Test {
+ protected:
+  void make(size_t n, const std::vector<Sx1280Model::Params>& params = {}, const tasks::SbandConfig& cfg = {}) {
+    orbits.init(n, kT0);
+    for (size_t i = 0; i < n; ++i) {
+      const Sx1280Model::Params p = i < params.size() ? params[i] : unit(100 + i);
+      sats.push_back(std::make_unique<Sat>(channel, clock, orbits, i, n, p, cfg));
+    }
+  }
+  ~SbandTest() override {
+    for (const auto& s : sats) {
+      EXPECT_EQ(s->model.busy_violations(), 0u);
+      EXPECT_EQ(s->model.nonraw_result_reads() + s->model.unfrozen_result_reads(), 0u);
+      for (const WaitLog::Wait& w : s->log.waits) EXPECT_LE(w.timeout_us, 3'000'000u);
+    }
+  }
+  // Runs every task when its DIO1 rises or its wake time comes, on one clock.
+  void run_until(uint64_t end_us) {
+    for (int guard = 0; guard < 5'000'000 && clock.now_us() < end_us; ++guard) {
+      bool any = false;
+      for (auto& s : sats) {
+        if (s->paused) continue;
+        channel.advance_to(clock.now_us());
+        const bool d = s->dio1.level();
+        const bool edge = d && !s->dio1_was;
+        s->dio1_was = d;
+        if (!s->ran || edge || clock.now_us() >= s->task.next_wake_us()) {
+          s->ran = true;
+          orbits.step_to(kT0 + clock.now_us() / 1e6);
+          const swarmsat::core::RunContext ctx{clock.now_us(), edge ? swarmsat::core::Wake::event
+                                                                    : swarmsat::core::Wake::timeout,
+                                               edge ? kDio1Event : 0u};
+          s->task.run(ctx);
+          ++s->runs;
+          s->dio1_was = s->dio1.level();
+          any = true;
+        }
+      }
+      if (any) continue;
+      uint64_t next = std::min<uint64_t>(channel.next_event_us(), end_us);
+      for (auto& s : sats)
+        if (!s->paused) next = std::min(next, s->task.next_wake_us());
+      const uint64_t whole = (clock.now_us() / 1000000 + 1) * 1000000;  // the orbits' next second
+      next = std::min(next, whole);
+      if (next <= clock.now_us()) next = clock.now_us() + 1;
+      clock.advance_to(next);
+      channel.advance_to(next);
+      orbits.step_to(kT0 + clock.now_us() / 1e6);
+    }
+  }
+  Sat& sat(size_t i) { return *sats[i]; }
+  static int count_type(const Channel& ch, int from, comms::CrosslinkType t) {
+    int n = 0;
+    for (const auto& f : ch.frames)
+      if (f.from == from && f.bytes.size() > 1 && f.bytes[1] == static_cast<uint8_t>(t)) ++n;
+    return n;
+  }
+
+  FakeClock clock;
+  Orbits orbits;
+  Channel channel{orbits};
+  std::vector<std::unique_ptr<Sat>> sats;
+};
+
+// ---------------------------------------------------------------- slot
+
+TEST(SbandSlot, SlotLengthComesFromTheExchangesTimeOnAir) {
+  const auto rc = swarmsat::drivers::sx1280_ranging_config();
+  const uint32_t leg = Sx1280::time_on_air_us(10, swarmsat::drivers::Sx1280Bandwidth::bw812, 1, 12, true, 4);
+  EXPECT_NEAR(leg, 36900, 500);  // docs/sx1280.md: 36.9 ms per leg at SF10 / 812.5 kHz
+  EXPECT_EQ(tasks::sband_exchange_us(rc), 2 * leg + 150 + 4000);
+  EXPECT_EQ(tasks::sband_slot_ms(rc, 20), 120);  // 78 ms + 2 x 20 ms, rounded up to 10 ms
+}
+
+// ---------------------------------------------------------------- ranging
+
+TEST_F(SbandTest, LeaderRangesWithEveryTeammateEveryCycleWithoutOverlap) {
+  make(3);
+  run_until(61'000'000);
+  const tasks::SbandTask& a = sat(0).task;
+  EXPECT_TRUE(a.leading());
+  EXPECT_FALSE(sat(1).task.leading());
+  EXPECT_FALSE(sat(2).task.leading());
+  EXPECT_GE(a.stats().schedules_sent, 12u);
+  EXPECT_LE(a.stats().schedules_sent, 13u);
+  for (int p = 1; p <= 2; ++p) {
+    const tasks::SbandPeerStats* ps = a.peer_stats(kIds[p]);
+    ASSERT_NE(ps, nullptr);
+    EXPECT_GE(ps->good_ranges, 12u) << p;
+    EXPECT_EQ(ps->bad_ranges, 0u) << p;
+    EXPECT_GE(sat(p).task.stats().slave_responses, 12u);
+    EXPECT_EQ(sat(p).task.stats().schedules_heard, a.stats().schedules_sent);
+  }
+  EXPECT_EQ(a.stats().slots_missed, 0u);
+  // Nothing on the air overlaps anything else (frames and exchanges).
+  std::vector<OnAir> air = channel.air;
+  std::sort(air.begin(), air.end(), [](const OnAir& x, const OnAir& y) { return x.start_us < y.start_us; });
+  for (size_t i = 1; i < air.size(); ++i)
+    EXPECT_GE(air[i].start_us, air[i - 1].end_us) << "overlap at " << air[i].start_us;
+  // Each cycle: both exchanges within the 5 s.
+  int exchanges = 0;
+  for (const OnAir& o : air) exchanges += o.ranging ? 1 : 0;
+  EXPECT_GE(exchanges, 24);
+
+  // RANGE lines carry the distance within the model's noise (SF10 / 812.5
+  // kHz at 10 dB: 3.6 m, docs/sx1280.md), one per answered exchange.
+  const std::vector<std::string> lines = sat(0).lines("RANGE ");
+  ASSERT_EQ(lines.size(), channel.answers.size());
+  ASSERT_EQ(sat(0).sinks.ranges.size(), channel.answers.size());
+  double sum2 = 0;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const fl::RangeRecord& r = sat(0).sinks.ranges[i];
+    EXPECT_EQ(r.peer, kIds[channel.answers[i].slave]);
+    EXPECT_EQ(r.sf, 10);
+    EXPECT_EQ(r.bw, comms::kRangingBw812);
+    const double err = r.distance_mm / 1000.0 - channel.answers[i].distance_m;
+    EXPECT_LT(std::fabs(err), 15.0) << i;
+    sum2 += err * err;
+    const std::string want = "RANGE node=littlefoot peer=" + std::to_string(r.peer) + " raw=" + std::to_string(r.raw) +
+                             " mm=" + std::to_string(r.distance_mm) + " cal_mm=";
+    EXPECT_EQ(lines[i].rfind(want, 0), 0u) << lines[i];
+    EXPECT_NE(lines[i].find(" rssi="), std::string::npos);
+    EXPECT_NE(lines[i].find(" fei="), std::string::npos);
+    EXPECT_NE(lines[i].find(" t_ms="), std::string::npos);
+  }
+  const double rms = std::sqrt(sum2 / lines.size());
+  EXPECT_LT(rms, 6.0);
+  EXPECT_GT(rms, 1.0);
+  // The beacon's summaries.
+  uint8_t ids[3];
+  EXPECT_EQ(a.teammates(ids, 3), 2u);
+  comms::RangeSummary rs;
+  ASSERT_TRUE(a.range_summary(0x3B, rs));
+  EXPECT_EQ(rs.good_exchanges, a.peer_stats(0x3B)->good_ranges);
+  EXPECT_EQ(rs.last_range_raw, static_cast<uint32_t>(a.peer_stats(0x3B)->last_raw) & 0xFFFFFFu);
+  comms::CrosslinkSummary cs;
+  ASSERT_TRUE(sat(1).task.crosslink_summary(0x3A, cs));
+  EXPECT_GE(cs.good_sband, 12u);
+  EXPECT_NEAR(cs.sband_rssi_dbm, -85.0, 1.0);
+  EXPECT_FALSE(a.range_summary(0x3A, rs));  // not a teammate of itself
+  // A STATS-like line every 60 s.
+  EXPECT_EQ(sat(0).lines("SBAND node=littlefoot leader=58").size(), 1u);
+}
+
+TEST_F(SbandTest, CalibrationConvergesToTheInjectedAffineError) {
+  const double scale = 1.004, offset = 37.0;
+  make(2, {unit(5, scale, offset), unit(6)});
+  run_until(400'000'000);
+  const nav::RangeCalibrator* c = sat(0).task.calibrator(0x3B);
+  ASSERT_NE(c, nullptr);
+  EXPECT_GE(c->stats().accepted, 70u);
+  // true = a raw + b with raw = scale d + offset: a = 1 / scale, b = -offset / scale.
+  EXPECT_NEAR(c->fit().a, 1.0 / scale, 1e-3);
+  EXPECT_NEAR(c->fit().b, -offset / scale, 8.0);
+  // The calibrated ranges of the last minute are unbiased.
+  double bias = 0;
+  int n = 0;
+  for (size_t i = sat(0).sinks.ranges.size() - 12; i < sat(0).sinks.ranges.size(); ++i) {
+    const fl::RangeRecord& r = sat(0).sinks.ranges[i];
+    ASSERT_TRUE(r.flags & fl::kRangeFlagReference);
+    bias += (r.calibrated_mm - r.reference_mm) / 1000.0;
+    ++n;
+  }
+  EXPECT_LT(std::fabs(bias / n), 3.0);
+  // The reference is the true distance: the filters are the truth here.
+  const fl::RangeRecord& last = sat(0).sinks.ranges.back();
+  EXPECT_NEAR(last.reference_mm / 1000.0, channel.answers.back().distance_m, 1.0);
+  // The GPS filter is not coupled to ranges.
+  EXPECT_EQ(sat(0).task.stats().relative_updates, 0u);
+}
+
+TEST_F(SbandTest, NoStatesNoCalibration) {
+  make(2, {unit(5, 1.004, 37.0), unit(6)});
+  sat(1).navsrc.has_filter = false;  // the teammate shares nothing
+  run_until(30'000'000);
+  EXPECT_GE(sat(0).task.peer_stats(0x3B)->good_ranges, 5u);
+  EXPECT_EQ(sat(0).task.calibrator(0x3B)->stats().accepted, 0u);
+  EXPECT_EQ(sat(1).task.stats().states_sent, 0u);
+  for (const fl::RangeRecord& r : sat(0).sinks.ranges) EXPECT_EQ(r.flags & fl::kRangeFlagReference, 0);
+}
+
+TEST_F(SbandTest, ChaserUpdatesItsRelativeFilterWithRanges) {
+  tasks::SbandConfig cfg;
+  cfg.chaser = true;
+  make(2, {}, cfg);
+  // Littlefoot, the leader, flies without GPS: its relative filter starts
+  // 300 m off along the line of sight to petrie.
+  nav::EkfConfig ec;
+  ec.sigma_pos_m = 500;
+  nav::OrbitEkf<float> rel(ec);
+  rel.initialise(kT0, orbits.f[0].position() + nav::Vec3{0, 300, 0}, orbits.f[0].velocity(), true);
+  sat(0).navsrc.relative = &rel;
+  run_until(60'000'000);
+  EXPECT_GE(sat(0).task.stats().relative_updates, 8u);
+  const nav::Vec3 los = orbits.at(0, rel.time_s()) - orbits.at(1, rel.time_s());
+  const nav::Vec3 err = rel.position() - orbits.at(0, rel.time_s());
+  EXPECT_LT(std::fabs(nav::dot(err, los) / nav::norm(los)), 30.0);
+  EXPECT_EQ(sat(1).task.stats().relative_updates, 0u);  // no relative filter there
+}
+
+// ---------------------------------------------------------------- crosslink
+
+TEST_F(SbandTest, StateShareIsBroadcastAckedAndHeld) {
+  make(2);
+  run_until(5'000'000);
+  const nav::TeamKnowledge::Peer* pb = sat(1).task.team().peer(0x3A);
+  ASSERT_NE(pb, nullptr);
+  EXPECT_TRUE(pb->theirs.valid());
+  EXPECT_NEAR(nav::norm(pb->theirs.position() - orbits.at(0, pb->theirs.time_s())), 0.0, 0.5);
+  const nav::TeamKnowledge::Peer* pa = sat(0).task.team().peer(0x3B);
+  ASSERT_NE(pa, nullptr);
+  EXPECT_TRUE(pa->ours.valid());  // littlefoot's state, acknowledged by petrie
+  EXPECT_FALSE(pa->awaiting);
+  EXPECT_GE(sat(0).task.team().stats().acks, 1u);
+  EXPECT_GE(sat(1).task.stats().acks_sent, 1u);
+  EXPECT_EQ(sat(0).task.stats().resends, 0u);
+  EXPECT_GE(count_type(channel, 0, comms::CrosslinkType::state_share), 1);
+}
+
+TEST_F(SbandTest, LostAckLeadsToExactlyOneResend) {
+  make(2);
+  // Petrie's acks to littlefoot are lost for the first 10 s.
+  channel.drop = [](int from, int to, const std::vector<uint8_t>& b, uint64_t at) {
+    return from == 1 && to == 0 && b.size() > 1 && b[1] == static_cast<uint8_t>(comms::CrosslinkType::ack) &&
+           at < 10'000'000;
+  };
+  run_until(60'000'000);
+  EXPECT_EQ(sat(0).task.team().stats().resends, 1u);
+  EXPECT_EQ(sat(0).task.stats().resends, 1u);
+  const nav::TeamKnowledge::Peer* pa = sat(0).task.team().peer(0x3B);
+  ASSERT_NE(pa, nullptr);
+  EXPECT_TRUE(pa->ours.valid());
+  EXPECT_FALSE(pa->awaiting);
+  // The resend was the identical bytes, acknowledged as a replay.
+  EXPECT_GE(sat(1).task.stats().replays_acked, 1u);
+  EXPECT_GE(sat(1).task.receiver().counters().of(comms::CrosslinkReject::replay), 1u);
+  std::vector<std::vector<uint8_t>> shares;
+  for (const auto& f : channel.frames)
+    if (f.from == 0 && f.bytes[1] == static_cast<uint8_t>(comms::CrosslinkType::state_share)) shares.push_back(f.bytes);
+  ASSERT_GE(shares.size(), 2u);
+  EXPECT_EQ(shares[shares.size() - 1], shares[shares.size() - 2]);
+}
+
+TEST_F(SbandTest, RelayIsForwardedOnceWithTheHopLimitDecrementedAndDuplicatesSuppressed) {
+  make(3);
+  // A chain: littlefoot - petrie - cera (littlefoot and cera do not hear each other).
+  channel.link_off[0][2] = channel.link_off[2][0] = true;
+  run_until(200'000);
+  const uint8_t msg[5] = {1, 2, 3, 4, 5};
+  ASSERT_TRUE(sat(0).task.send_relay(9, msg, sizeof msg, clock.now_us()));
+  run_until(3'000'000);
+  // Petrie hands it to the ground and forwards it with hop limit 1; cera
+  // hands it to the ground and forwards it with hop limit 0; nobody twice.
+  ASSERT_EQ(sat(1).sinks.relays.size(), 1u);
+  EXPECT_EQ(sat(1).sinks.relays[0].hop_limit, 2);
+  EXPECT_EQ(sat(1).sinks.vias[0], 0x3A);
+  ASSERT_EQ(sat(2).sinks.relays.size(), 1u);
+  EXPECT_EQ(sat(2).sinks.relays[0].hop_limit, 1);
+  EXPECT_EQ(sat(2).sinks.relays[0].origin, 0x3A);
+  EXPECT_EQ(sat(2).sinks.vias[0], 0x3B);
+  EXPECT_EQ(sat(2).sinks.relays[0].length, 5);
+  EXPECT_EQ(sat(2).sinks.relays[0].payload[4], 5);
+  EXPECT_EQ(sat(0).sinks.relays.size(), 0u);  // its own, echoed back
+  EXPECT_EQ(sat(1).task.stats().relays_forwarded, 1u);
+  EXPECT_EQ(sat(2).task.stats().relays_forwarded, 1u);
+  EXPECT_EQ(count_type(channel, 1, comms::CrosslinkType::relay), 1);
+  EXPECT_EQ(count_type(channel, 2, comms::CrosslinkType::relay), 1);
+  EXPECT_GE(sat(1).task.stats().relays_duplicate, 1u);  // cera's forward came back
+  EXPECT_GE(sat(0).task.stats().relays_duplicate, 1u);  // petrie's forward of its own
+  // The forwarded frames say so on the air.
+  for (const auto& f : channel.frames) {
+    if (f.bytes[1] != static_cast<uint8_t>(comms::CrosslinkType::relay)) continue;
+    comms::CrosslinkFrame fr;
+    ASSERT_TRUE(comms::decode_crosslink(f.bytes.data(), f.bytes.size(), crosslink_key(), fr).accepted);
+    EXPECT_EQ(fr.message.relay.hop_limit, 2 - f.from);
+  }
+}
+
+TEST_F(SbandTest, FrameWithABadTagIsRejectedAndCounted) {
+  make(2);
+  run_until(2'000'000);
+  // A state share signed with another key, heard by petrie while it listens.
+  uint8_t other[comms::kDerivedKeySize] = {1, 2, 3};
+  comms::CrosslinkFrame f;
+  f.header.type = comms::CrosslinkType::relay;
+  f.header.source = 0x3C;
+  f.header.sequence = comms::crosslink_sequence(1, 1);
+  comms::RelayMessage m;
+  m.origin = 0x3C;
+  m.hop_limit = 3;
+  m.message_id = 99;
+  m.length = 1;
+  f.message.set(m);
+  uint8_t buf[255];
+  const auto n = comms::encode_crosslink(f, {other, sizeof other}, buf, sizeof buf);
+  ASSERT_TRUE(n.ok());
+  for (int i = 0; i < 1000 && !sat(1).model.rx_state().listening; ++i) run_until(clock.now_us() + 10'000);
+  ASSERT_TRUE(sat(1).model.rx_state().listening);
+  ASSERT_TRUE(sat(1).model.deliver(clock.now_us() + 10, buf, n.value(), -80, 10));
+  run_until(clock.now_us() + 1'000'000);
+  EXPECT_EQ(sat(1).task.receiver().counters().of(comms::CrosslinkReject::bad_tag), 1u);
+  EXPECT_GE(sat(1).task.stats().frames_rejected, 1u);
+  EXPECT_EQ(sat(1).task.stats().relays_forwarded, 0u);
+  EXPECT_TRUE(sat(1).sinks.relays.empty());
+}
+
+// ---------------------------------------------------------------- leadership
+
+TEST_F(SbandTest, SilentLeaderIsReplacedWithinThreeCyclesAndStepsBackIn) {
+  make(3);
+  run_until(12'000'000);
+  ASSERT_TRUE(sat(0).task.leading());
+  sat(0).paused = true;  // littlefoot goes silent (its radio stays as it was)
+  uint64_t last_schedule = 0;
+  for (const auto& f : channel.frames)
+    if (f.from == 0 && f.bytes[1] == static_cast<uint8_t>(comms::CrosslinkType::ranging_schedule)) last_schedule = 1;
+  (void)last_schedule;
+  const uint32_t b_before = sat(1).task.stats().schedules_sent;
+  run_until(12'000'000 + 3 * 5'000'000 + 1'000'000);
+  EXPECT_TRUE(sat(1).task.leading());  // petrie, next in order
+  EXPECT_FALSE(sat(2).task.leading());
+  EXPECT_EQ(sat(2).task.leader(), 0x3B);
+  EXPECT_EQ(sat(1).task.stats().takeovers, 1u);
+  EXPECT_GT(sat(1).task.stats().schedules_sent, b_before);
+  const uint32_t c_before = sat(0).task.stats().master_results;
+  run_until(45'000'000);
+  // Petrie ranges with cera (and fails with the silent littlefoot).
+  EXPECT_GE(sat(1).task.peer_stats(0x3C)->good_ranges, 4u);
+  EXPECT_GE(sat(1).task.peer_stats(0x3A)->bad_ranges, 4u);
+  EXPECT_EQ(sat(0).task.stats().master_results, c_before);
+  // Littlefoot comes back: petrie hears the lower-ordered leader and steps down.
+  sat(0).paused = false;
+  run_until(60'000'000);
+  EXPECT_TRUE(sat(0).task.leading());
+  EXPECT_FALSE(sat(1).task.leading());
+  EXPECT_EQ(sat(1).task.stats().step_downs, 1u);
+  EXPECT_EQ(sat(2).task.leader(), 0x3A);
+}
+
+// ---------------------------------------------------------------- faults
+
+TEST_F(SbandTest, StuckBusyIsCountedAndTheTaskKeepsRunning) {
+  make(2);
+  run_until(6'000'000);
+  sat(1).model.set_busy_stuck(true);
+  run_until(12'000'000);
+  sat(1).model.set_busy_stuck(false);
+  const uint32_t good_before = sat(0).task.peer_stats(0x3B)->good_ranges;
+  run_until(40'000'000);
+  EXPECT_GT(sat(1).drv.counters().busy_timeouts, 0u);
+  EXPECT_GT(sat(1).task.stats().radio_errors + sat(1).task.stats().radio_init_failures, 0u);
+  EXPECT_GE(sat(0).task.peer_stats(0x3B)->bad_ranges, 1u);
+  // Ranging resumed after the fault.
+  EXPECT_GE(sat(0).task.peer_stats(0x3B)->good_ranges, good_before + 4u);
+  // It kept running without spinning: a bounded number of runs.
+  EXPECT_LT(sat(1).runs, 20000u);
+}
+
+}  // namespace
