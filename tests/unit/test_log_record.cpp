@@ -188,6 +188,50 @@ TEST(LogRecordGolden, NavStateBothWays) {
   EXPECT_FALSE(fl::decode_nav_state(p, fl::kNavStateSize - 1, d));
 }
 
+// ranging (docs/formats/log-records.md), derived apart with Python's struct and zlib.crc32.
+constexpr const char* kRangeRecord =
+    "a2 24 d2 04 00 00 00 dd 6d 00 00 00 86 37 d9 ef 39 e0 80 f6 45 01 3b 0a 01 01 15 16 05 00 81 3f "
+    "e5 00 34 a7 e4 00 aa bb e4 00 00 00 a5 c2 2e fb ff ff 35 32";
+
+TEST(LogRecordGolden, RangeBothWays) {
+  fl::RangeRecord r;
+  r.gps_ms = 1400000012345ull;
+  r.peer = 0x3B;
+  r.sf = 10;
+  r.bw = 1;  // 812.5 kHz
+  r.flags = fl::kRangeFlagReference;
+  r.raw = 333333;
+  r.distance_mm = 15024001;
+  r.calibrated_mm = 14985012;
+  r.reference_mm = 14990250;
+  r.rssi_dbm = -82.5f;
+  r.freq_error_hz = -1234;
+  r.calibration = 12853;
+  uint8_t payload[fl::kRangeRecordSize];
+  fl::encode_range(r, payload);
+  const Bytes rec = encode(static_cast<uint8_t>(fl::RecordType::ranging), 1234, 7200000, Bytes(payload, payload + sizeof payload));
+  EXPECT_EQ(rec, unhex(kRangeRecord));
+  const Bytes golden = unhex(kRangeRecord);
+  fl::RecordHeader h;
+  const uint8_t* p = nullptr;
+  ASSERT_TRUE(fl::decode_record(golden.data(), golden.size(), h, &p));
+  fl::RangeRecord d;
+  ASSERT_TRUE(fl::decode_range(p, h.length, d));
+  EXPECT_EQ(d.gps_ms, r.gps_ms);
+  EXPECT_EQ(d.peer, 0x3B);
+  EXPECT_EQ(d.sf, 10);
+  EXPECT_EQ(d.bw, 1);
+  EXPECT_EQ(d.flags, fl::kRangeFlagReference);
+  EXPECT_EQ(d.raw, 333333);
+  EXPECT_EQ(d.distance_mm, 15024001);
+  EXPECT_EQ(d.calibrated_mm, 14985012);
+  EXPECT_EQ(d.reference_mm, 14990250);
+  EXPECT_EQ(d.rssi_dbm, -82.5f);
+  EXPECT_EQ(d.freq_error_hz, -1234);
+  EXPECT_EQ(d.calibration, 12853);
+  EXPECT_FALSE(fl::decode_range(p, fl::kRangeRecordSize - 1, d));
+}
+
 TEST(LogRecordGolden, EmptyOpaqueRecordAtTheLimitsOfSeqAndTime) {
   const Bytes rec = encode(static_cast<uint8_t>(fl::RecordType::gps_fix), 0xFFFFFFFFu, fl::kMaxTimestampMs, {});
   EXPECT_EQ(rec, unhex(kEmptyGpsRecord));

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -156,7 +157,7 @@ class Channel {
     models_.push_back(m);
     m->set_tx_listener([this, i](const Sx1280Model::TxFrame& f) {
       air.push_back({f.start_us, f.end_us, i, false});
-      frames.push_back({i, f.payload});
+      frames.push_back({i, f.payload, f.start_us});
       for (int j = 0; j < static_cast<int>(models_.size()); ++j)
         if (j != i && linked(i, j)) pending_.push_back({f.end_us + tau_us(i, j, f.end_us), Kind::packet, j, i, f, {}});
     });
@@ -198,6 +199,7 @@ class Channel {
   struct Sent {
     int from;
     std::vector<uint8_t> bytes;
+    uint64_t start_us;
   };
   std::vector<Sent> frames;
   struct Answer {
@@ -508,6 +510,7 @@ TEST_F(SbandTest, LeaderRangesWithEveryTeammateEveryCycleWithoutOverlap) {
     EXPECT_NE(lines[i].find(" t_ms="), std::string::npos);
   }
   const double rms = std::sqrt(sum2 / lines.size());
+  std::printf("%zu exchanges in 61 s, error rms %.2f m; first: %s\n", lines.size(), rms, lines[0].c_str());
   EXPECT_LT(rms, 6.0);
   EXPECT_GT(rms, 1.0);
   // The beacon's summaries.
@@ -534,6 +537,8 @@ TEST_F(SbandTest, CalibrationConvergesToTheInjectedAffineError) {
   ASSERT_NE(c, nullptr);
   EXPECT_GE(c->stats().accepted, 70u);
   // true = a raw + b with raw = scale d + offset: a = 1 / scale, b = -offset / scale.
+  std::printf("fit after %u pairs: a = %.6f (want %.6f), b = %.2f m (want %.2f)\n", c->stats().accepted, c->fit().a,
+              1.0 / scale, c->fit().b, -offset / scale);
   EXPECT_NEAR(c->fit().a, 1.0 / scale, 1e-3);
   EXPECT_NEAR(c->fit().b, -offset / scale, 8.0);
   // The calibrated ranges of the last minute are unbiased.
@@ -578,6 +583,8 @@ TEST_F(SbandTest, ChaserUpdatesItsRelativeFilterWithRanges) {
   EXPECT_GE(sat(0).task.stats().relative_updates, 8u);
   const nav::Vec3 los = orbits.at(0, rel.time_s()) - orbits.at(1, rel.time_s());
   const nav::Vec3 err = rel.position() - orbits.at(0, rel.time_s());
+  std::printf("chaser: %u range updates, line-of-sight error %.1f m (from 300 m)\n",
+              sat(0).task.stats().relative_updates, nav::dot(err, los) / nav::norm(los));
   EXPECT_LT(std::fabs(nav::dot(err, los) / nav::norm(los)), 30.0);
   EXPECT_EQ(sat(1).task.stats().relative_updates, 0u);  // no relative filter there
 }
@@ -695,10 +702,14 @@ TEST_F(SbandTest, SilentLeaderIsReplacedWithinThreeCyclesAndStepsBackIn) {
   run_until(12'000'000);
   ASSERT_TRUE(sat(0).task.leading());
   sat(0).paused = true;  // littlefoot goes silent (its radio stays as it was)
-  uint64_t last_schedule = 0;
-  for (const auto& f : channel.frames)
-    if (f.from == 0 && f.bytes[1] == static_cast<uint8_t>(comms::CrosslinkType::ranging_schedule)) last_schedule = 1;
-  (void)last_schedule;
+  const auto schedule_times = [this](int from) {
+    std::vector<uint64_t> t;
+    for (const auto& f : channel.frames)
+      if (f.from == from && f.bytes[1] == static_cast<uint8_t>(comms::CrosslinkType::ranging_schedule))
+        t.push_back(f.start_us);
+    return t;
+  };
+  const uint64_t last_a = schedule_times(0).back();
   const uint32_t b_before = sat(1).task.stats().schedules_sent;
   run_until(12'000'000 + 3 * 5'000'000 + 1'000'000);
   EXPECT_TRUE(sat(1).task.leading());  // petrie, next in order
@@ -706,6 +717,11 @@ TEST_F(SbandTest, SilentLeaderIsReplacedWithinThreeCyclesAndStepsBackIn) {
   EXPECT_EQ(sat(2).task.leader(), 0x3B);
   EXPECT_EQ(sat(1).task.stats().takeovers, 1u);
   EXPECT_GT(sat(1).task.stats().schedules_sent, b_before);
+  ASSERT_FALSE(schedule_times(1).empty());
+  const uint64_t first_b = schedule_times(1).front();
+  EXPECT_GT(first_b - last_a, 3u * 5'000'000u);  // not before 3 silent cycles
+  EXPECT_LE(first_b - last_a, 3u * 5'000'000u + 1'000'000u);
+  std::printf("handover: petrie's first schedule %.3f s after littlefoot's last\n", (first_b - last_a) / 1e6);
   const uint32_t c_before = sat(0).task.stats().master_results;
   run_until(45'000'000);
   // Petrie ranges with cera (and fails with the silent littlefoot).
