@@ -532,15 +532,18 @@ TEST_F(SbandTest, LeaderRangesWithEveryTeammateEveryCycleWithoutOverlap) {
 TEST_F(SbandTest, CalibrationConvergesToTheInjectedAffineError) {
   const double scale = 1.004, offset = 37.0;
   make(2, {unit(5, scale, offset), unit(6)});
-  run_until(400'000'000);
+  run_until(900'000'000);
   const nav::RangeCalibrator* c = sat(0).task.calibrator(0x3B);
+  double dmin = 1e18, dmax = 0;
+  for (const auto& a : channel.answers) dmin = std::min(dmin, a.distance_m), dmax = std::max(dmax, a.distance_m);
+  std::printf("distances %.0f .. %.0f m over %zu exchanges\n", dmin, dmax, channel.answers.size());
   ASSERT_NE(c, nullptr);
-  EXPECT_GE(c->stats().accepted, 70u);
+  EXPECT_GE(c->stats().accepted, 150u);
   // true = a raw + b with raw = scale d + offset: a = 1 / scale, b = -offset / scale.
   std::printf("fit after %u pairs: a = %.6f (want %.6f), b = %.2f m (want %.2f)\n", c->stats().accepted, c->fit().a,
               1.0 / scale, c->fit().b, -offset / scale);
-  EXPECT_NEAR(c->fit().a, 1.0 / scale, 1e-3);
-  EXPECT_NEAR(c->fit().b, -offset / scale, 8.0);
+  EXPECT_NEAR(c->fit().a, 1.0 / scale, 3e-4);
+  EXPECT_NEAR(c->fit().b, -offset / scale, 5.0);
   // The calibrated ranges of the last minute are unbiased.
   double bias = 0;
   int n = 0;
@@ -695,6 +698,63 @@ TEST_F(SbandTest, FrameWithABadTagIsRejectedAndCounted) {
   EXPECT_TRUE(sat(1).sinks.relays.empty());
 }
 
+TEST_F(SbandTest, BulkChunksAreAckedIntoTheSinkAndCalibrationsSetNothing) {
+  make(2);
+  run_until(2'000'000);
+  // Two frames from a third satellite (0x3C), signed with the swarm key, ack requested.
+  const auto inject = [this](const comms::CrosslinkFrame& f) {
+    uint8_t buf[255];
+    const auto n = comms::encode_crosslink(f, crosslink_key(), buf, sizeof buf);
+    ASSERT_TRUE(n.ok());
+    for (int i = 0; i < 1000 && !sat(1).model.rx_state().listening; ++i) run_until(clock.now_us() + 1'000);
+    ASSERT_TRUE(sat(1).model.rx_state().listening);
+    ASSERT_TRUE(sat(1).model.deliver(clock.now_us() + 10, buf, n.value(), -80, 10));
+    run_until(clock.now_us() + 200'000);
+  };
+  comms::CrosslinkFrame f;
+  f.header.type = comms::CrosslinkType::bulk;
+  f.header.flags = comms::kCrosslinkAckRequested;
+  f.header.source = 0x3C;
+  f.header.destination = 0x3B;
+  f.header.sequence = comms::crosslink_sequence(3, 10);
+  comms::BulkChunk b;
+  b.transfer_id = 5;
+  b.total = 100;
+  b.length = 50;
+  f.message.set(b);
+  inject(f);
+  comms::RangeCalibration c;
+  c.peer = 0x3A;
+  c.sf = 10;
+  c.bw = comms::kRangingBw812;
+  c.gps_ms = comms::kCrosslinkGpsMsMin + 1000;
+  c.scale_ppb = 4000000;
+  c.offset_mm = 37000;
+  c.sigma_scale = 10;
+  c.sigma_offset = 50;
+  c.samples = 30;
+  f.header.type = comms::CrosslinkType::range_calibration;
+  f.header.sequence = comms::crosslink_sequence(3, 11);
+  f.message.set(c);
+  inject(f);
+  run_until(clock.now_us() + 1'000'000);
+  EXPECT_EQ(sat(1).sinks.bulk, 1);
+  EXPECT_EQ(sat(1).task.stats().bulk_chunks, 1u);
+  EXPECT_EQ(sat(1).task.stats().calibrations_heard, 1u);
+  EXPECT_EQ(sat(1).lines("XCAL node=petrie from=60 peer=58 scale_ppb=4000000 offset_mm=37000").size(), 1u);
+  // Both acknowledged to 0x3C, on the air.
+  int acks_to_cera = 0;
+  for (const auto& fr : channel.frames) {
+    comms::CrosslinkFrame d;
+    if (fr.from != 1 || !comms::decode_crosslink(fr.bytes.data(), fr.bytes.size(), crosslink_key(), d).accepted) continue;
+    if (d.header.type == comms::CrosslinkType::ack && d.header.destination == 0x3C) ++acks_to_cera;
+  }
+  EXPECT_EQ(acks_to_cera, 2);
+  // Nothing was set: both calibrators are still at their a priori.
+  EXPECT_EQ(sat(1).task.calibrator(0x3A)->fit().a, 1.0);
+  EXPECT_EQ(sat(1).task.calibrator(0x3A)->fit().b, 0.0);
+}
+
 // ---------------------------------------------------------------- leadership
 
 TEST_F(SbandTest, SilentLeaderIsReplacedWithinThreeCyclesAndStepsBackIn) {
@@ -745,6 +805,9 @@ TEST_F(SbandTest, StuckBusyIsCountedAndTheTaskKeepsRunning) {
   sat(1).model.set_busy_stuck(true);
   run_until(12'000'000);
   sat(1).model.set_busy_stuck(false);
+  std::printf("stuck BUSY 6..12 s: %u BUSY timeouts, %u radio errors, %u init failures, %u bad ranges at the master\n",
+              sat(1).drv.counters().busy_timeouts, sat(1).task.stats().radio_errors,
+              sat(1).task.stats().radio_init_failures, sat(0).task.peer_stats(0x3B)->bad_ranges);
   const uint32_t good_before = sat(0).task.peer_stats(0x3B)->good_ranges;
   run_until(40'000'000);
   EXPECT_GT(sat(1).drv.counters().busy_timeouts, 0u);
