@@ -119,6 +119,27 @@ uint64_t SbandTask::frame_ms(uint64_t now_us) const {
   return known ? static_cast<uint64_t>(t * 1000.0) : now_us / 1000;
 }
 
+// The Sun and Moon for the force model, once a minute (as the nav task).
+void SbandTask::update_env(double t) {
+  if (t - env_time_s_ <= 60.0 && t >= env_time_s_) return;
+  const double week = std::floor(t / 604800.0);
+  const double jd = nav::julian_date_of_gps(static_cast<uint32_t>(week), t - week * 604800.0);
+  env_ = {nav::sun_position(jd), nav::moon_position(jd)};
+  env_time_s_ = t;
+}
+
+uint32_t SbandTask::lora_toa_us(size_t len) const {
+  return drivers::Sx1280::time_on_air_us(cfg_.lora.spreading_factor, cfg_.lora.bandwidth, cfg_.lora.coding_rate,
+                                         cfg_.lora.preamble_symbols, cfg_.lora.crc, len);
+}
+
+void SbandTask::tx_failed(uint64_t now) {
+  ++stats_.tx_failures;
+  ++stats_.radio_errors;
+  radio_state_ = Radio::off;
+  radio_retry_us_ = now + kRadioRetryUs;
+}
+
 uint64_t SbandTask::next_slot_us() const {
   if (slot_next_ >= slot_count_) return core::Scheduler::kNever;
   return slots_[slot_next_].start_us;
@@ -305,9 +326,7 @@ void SbandTask::plan(uint64_t now) {
   }
   // The leader's cycle.
   if (leading() && now >= next_cycle_us_ && now >= window_end_us_ &&
-      next_turn_us(now, drivers::Sx1280::time_on_air_us(cfg_.lora.spreading_factor, cfg_.lora.bandwidth,
-                                                        cfg_.lora.coding_rate, cfg_.lora.preamble_symbols,
-                                                        cfg_.lora.crc, comms::kCrosslinkMaxFrame)) == now) {
+      next_turn_us(now, lora_toa_us(comms::kCrosslinkMaxFrame)) == now) {
     send_schedule(now);
     if (radio_state_ == Radio::tx) return;
   }
@@ -357,9 +376,7 @@ void SbandTask::start_slot(uint64_t now) {
 
 bool SbandTask::start_tx_item(uint64_t now) {
   const TxItem& it = txq_[tx_head_];
-  const uint32_t toa = drivers::Sx1280::time_on_air_us(cfg_.lora.spreading_factor, cfg_.lora.bandwidth,
-                                                       cfg_.lora.coding_rate, cfg_.lora.preamble_symbols,
-                                                       cfg_.lora.crc, it.len);
+  const uint32_t toa = lora_toa_us(it.len);
   const uint64_t slot = next_slot_us();
   const uint64_t slot_start =
       slot == core::Scheduler::kNever ? slot : slot - (slots_[slot_next_].master ? uint64_t{cfg_.tolerance_ms} * 1000 : 0);
@@ -369,12 +386,9 @@ bool SbandTask::start_tx_item(uint64_t now) {
   }
   const Result<uint32_t> r = radio_.start_tx(it.bytes, it.len);
   if (!r.ok()) {
-    ++stats_.tx_failures;
-    ++stats_.radio_errors;
     tx_head_ = (tx_head_ + 1) % kTxQueue;  // dropped: a resend is TeamKnowledge's business
     --tx_count_;
-    radio_state_ = Radio::off;
-    radio_retry_us_ = now + kRadioRetryUs;
+    tx_failed(now);
     return false;
   }
   radio_state_ = Radio::tx;
@@ -453,10 +467,7 @@ void SbandTask::send_schedule(uint64_t now) {
   if (s.count == 0) return;
   // start_gps_ms: the leader's GPS time of the first slot, for the log and
   // the ground; the teammates time the slots from the frame's end instead.
-  const uint32_t toa_est = drivers::Sx1280::time_on_air_us(cfg_.lora.spreading_factor, cfg_.lora.bandwidth,
-                                                           cfg_.lora.coding_rate, cfg_.lora.preamble_symbols,
-                                                           cfg_.lora.crc,
-                                                           comms::kCrosslinkOverhead + comms::kScheduleFixedSize + s.count);
+  const uint32_t toa_est = lora_toa_us(comms::kCrosslinkOverhead + comms::kScheduleFixedSize + s.count);
   bool known = false;
   const double t = gps_s(now, known);
   uint64_t start_ms = (known ? static_cast<uint64_t>(t * 1000.0) : comms::kCrosslinkGpsMsMin + now / 1000) +
@@ -476,10 +487,7 @@ void SbandTask::send_schedule(uint64_t now) {
   last_schedule_us_ = now;
   const Result<uint32_t> r = radio_.start_tx(txbuf_, n.value());
   if (!r.ok()) {
-    ++stats_.tx_failures;
-    ++stats_.radio_errors;
-    radio_state_ = Radio::off;
-    radio_retry_us_ = now + kRadioRetryUs;
+    tx_failed(now);
     return;
   }
   ++stats_.schedules_sent;
@@ -580,12 +588,7 @@ void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t p
   if (cfg_.chaser && peer_ok) {
     nav::OrbitEkf<float>* f = nav_.relative_filter();
     if (f != nullptr && f->initialised() && t >= f->time_s() && t - f->time_s() < 30.0) {
-      if (t - env_time_s_ > 60.0 || t < env_time_s_) {
-        const double week = std::floor(t / 604800.0);
-        const double jd = nav::julian_date_of_gps(static_cast<uint32_t>(week), t - week * 604800.0);
-        env_ = {nav::sun_position(jd), nav::moon_position(jd)};
-        env_time_s_ = t;
-      }
+      update_env(t);
       f->predict_to(t, env_);
       const double var = cfg_.calibration.sigma_raw_m * cfg_.calibration.sigma_raw_m +
                          cal_[idx].calibrated_variance(raw_m) + peer_var;
@@ -746,12 +749,7 @@ void SbandTask::tick_team(uint64_t now) {
   bool known = false;
   const double t = gps_s(now, known);
   if (f == nullptr || !f->initialised() || !known) return;  // nothing to share
-  if (t - env_time_s_ > 60.0 || t < env_time_s_) {
-    const double week = std::floor(t / 604800.0);
-    const double jd = nav::julian_date_of_gps(static_cast<uint32_t>(week), t - week * 604800.0);
-    env_ = {nav::sun_position(jd), nav::moon_position(jd)};
-    env_time_s_ = t;
-  }
+  update_env(t);
   nav::SharedState own;
   own.id = cfg_.own_id;
   own.t_s = f->time_s();

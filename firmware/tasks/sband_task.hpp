@@ -186,6 +186,9 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   uint64_t next_slot_us() const;
   uint64_t ranging_busy_until_us() const;
   uint64_t next_turn_us(uint64_t now_us, uint32_t toa_us) const;
+  void update_env(double t_s);
+  uint32_t lora_toa_us(size_t len) const;
+  void tx_failed(uint64_t now_us);
   size_t own_index() const;
   size_t rank(uint8_t id) const;
   bool member(uint8_t id) const;

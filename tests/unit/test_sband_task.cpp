@@ -435,6 +435,16 @@ class SbandTest : public ::testing::Test {
     }
   }
   Sat& sat(size_t i) { return *sats[i]; }
+  // Signs `f` with `key` and has satellite i's model receive it as soon as it listens.
+  void inject(size_t i, const comms::CrosslinkFrame& f, comms::KeyRef key) {
+    uint8_t buf[255];
+    const auto n = comms::encode_crosslink(f, key, buf, sizeof buf);
+    ASSERT_TRUE(n.ok());
+    for (int k = 0; k < 1000 && !sat(i).model.rx_state().listening; ++k) run_until(clock.now_us() + 1'000);
+    ASSERT_TRUE(sat(i).model.rx_state().listening);
+    ASSERT_TRUE(sat(i).model.deliver(clock.now_us() + 10, buf, n.value(), -80, 10));
+    run_until(clock.now_us() + 200'000);
+  }
   static int count_type(const Channel& ch, int from, comms::CrosslinkType t) {
     int n = 0;
     for (const auto& f : ch.frames)
@@ -673,7 +683,7 @@ TEST_F(SbandTest, RelayIsForwardedOnceWithTheHopLimitDecrementedAndDuplicatesSup
 TEST_F(SbandTest, FrameWithABadTagIsRejectedAndCounted) {
   make(2);
   run_until(2'000'000);
-  // A state share signed with another key, heard by petrie while it listens.
+  // A relay signed with another key, heard by petrie while it listens.
   uint8_t other[comms::kDerivedKeySize] = {1, 2, 3};
   comms::CrosslinkFrame f;
   f.header.type = comms::CrosslinkType::relay;
@@ -685,12 +695,7 @@ TEST_F(SbandTest, FrameWithABadTagIsRejectedAndCounted) {
   m.message_id = 99;
   m.length = 1;
   f.message.set(m);
-  uint8_t buf[255];
-  const auto n = comms::encode_crosslink(f, {other, sizeof other}, buf, sizeof buf);
-  ASSERT_TRUE(n.ok());
-  for (int i = 0; i < 1000 && !sat(1).model.rx_state().listening; ++i) run_until(clock.now_us() + 10'000);
-  ASSERT_TRUE(sat(1).model.rx_state().listening);
-  ASSERT_TRUE(sat(1).model.deliver(clock.now_us() + 10, buf, n.value(), -80, 10));
+  inject(1, f, {other, sizeof other});
   run_until(clock.now_us() + 1'000'000);
   EXPECT_EQ(sat(1).task.receiver().counters().of(comms::CrosslinkReject::bad_tag), 1u);
   EXPECT_GE(sat(1).task.stats().frames_rejected, 1u);
@@ -702,15 +707,6 @@ TEST_F(SbandTest, BulkChunksAreAckedIntoTheSinkAndCalibrationsSetNothing) {
   make(2);
   run_until(2'000'000);
   // Two frames from a third satellite (0x3C), signed with the swarm key, ack requested.
-  const auto inject = [this](const comms::CrosslinkFrame& f) {
-    uint8_t buf[255];
-    const auto n = comms::encode_crosslink(f, crosslink_key(), buf, sizeof buf);
-    ASSERT_TRUE(n.ok());
-    for (int i = 0; i < 1000 && !sat(1).model.rx_state().listening; ++i) run_until(clock.now_us() + 1'000);
-    ASSERT_TRUE(sat(1).model.rx_state().listening);
-    ASSERT_TRUE(sat(1).model.deliver(clock.now_us() + 10, buf, n.value(), -80, 10));
-    run_until(clock.now_us() + 200'000);
-  };
   comms::CrosslinkFrame f;
   f.header.type = comms::CrosslinkType::bulk;
   f.header.flags = comms::kCrosslinkAckRequested;
@@ -722,7 +718,7 @@ TEST_F(SbandTest, BulkChunksAreAckedIntoTheSinkAndCalibrationsSetNothing) {
   b.total = 100;
   b.length = 50;
   f.message.set(b);
-  inject(f);
+  inject(1, f, crosslink_key());
   comms::RangeCalibration c;
   c.peer = 0x3A;
   c.sf = 10;
@@ -736,7 +732,7 @@ TEST_F(SbandTest, BulkChunksAreAckedIntoTheSinkAndCalibrationsSetNothing) {
   f.header.type = comms::CrosslinkType::range_calibration;
   f.header.sequence = comms::crosslink_sequence(3, 11);
   f.message.set(c);
-  inject(f);
+  inject(1, f, crosslink_key());
   run_until(clock.now_us() + 1'000'000);
   EXPECT_EQ(sat(1).sinks.bulk, 1);
   EXPECT_EQ(sat(1).task.stats().bulk_chunks, 1u);
