@@ -313,6 +313,7 @@ void SbandTask::handle_radio(uint64_t now) {
 void SbandTask::plan(uint64_t now) {
   if (radio_.state() == drivers::Sx1280State::off) return;  // not initialised (retrying)
   if (radio_state_ == Radio::tx || radio_state_ == Radio::master || radio_state_ == Radio::slave) return;
+  if (radio_state_ == Radio::off && now < radio_retry_us_) return;  // after a radio error: wait for the retry
   // A slot that is due.
   while (slot_next_ < slot_count_ && now >= slots_[slot_next_].start_us) {
     const uint64_t late_by = now - slots_[slot_next_].start_us;
@@ -378,8 +379,9 @@ bool SbandTask::start_tx_item(uint64_t now) {
   const TxItem& it = txq_[tx_head_];
   const uint32_t toa = lora_toa_us(it.len);
   const uint64_t slot = next_slot_us();
-  const uint64_t slot_start =
-      slot == core::Scheduler::kNever ? slot : slot - (slots_[slot_next_].master ? uint64_t{cfg_.tolerance_ms} * 1000 : 0);
+  // A master's action is `tolerance` after its slot's start; a slave's is the start.
+  const uint64_t lead = slot != core::Scheduler::kNever && slots_[slot_next_].master ? cfg_.tolerance_ms * 1000u : 0u;
+  const uint64_t slot_start = slot == core::Scheduler::kNever ? slot : slot - lead;
   if (now + toa + kTxGuardUs > slot_start || next_turn_us(now, toa) != now) {
     ++stats_.tx_deferred;
     return false;
@@ -601,7 +603,8 @@ void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t p
 
   LineWriter<192> w;
   w.str("RANGE").kv("node", node_).kv("peer", peer).str(" raw=").i64(r.raw).str(" mm=").i64(r.distance_mm);
-  w.str(" cal_mm=").i64(rec.calibrated_mm).str(" rssi=").fixed(static_cast<int64_t>(std::lround(r.rssi_dbm * 10.0f)), 1);
+  w.str(" cal_mm=").i64(rec.calibrated_mm);
+  w.str(" rssi=").fixed(static_cast<int64_t>(std::lround(r.rssi_dbm * 10.0f)), 1);
   w.str(" fei=").i64(r.freq_error_hz).kv("t_ms", now / 1000);
   console_.line(w);
   if (range_sink_ != nullptr) range_sink_->on_range(rec, now);

@@ -179,7 +179,8 @@ class Channel {
   }
   void advance_to(uint64_t t) {
     for (int guard = 0; guard < 100000; ++guard) {
-      auto it = std::min_element(pending_.begin(), pending_.end(), [](const Ev& x, const Ev& y) { return x.at < y.at; });
+      auto it = std::min_element(pending_.begin(), pending_.end(),
+                                 [](const Ev& x, const Ev& y) { return x.at < y.at; });
       uint64_t models = Sx1280Model::kNoEvent;
       for (const Sx1280Model* m : models_) models = std::min(models, m->next_event_us());
       const uint64_t ev = it == pending_.end() ? Sx1280Model::kNoEvent : it->at;
@@ -742,7 +743,8 @@ TEST_F(SbandTest, BulkChunksAreAckedIntoTheSinkAndCalibrationsSetNothing) {
   int acks_to_cera = 0;
   for (const auto& fr : channel.frames) {
     comms::CrosslinkFrame d;
-    if (fr.from != 1 || !comms::decode_crosslink(fr.bytes.data(), fr.bytes.size(), crosslink_key(), d).accepted) continue;
+    if (fr.from != 1) continue;
+    if (!comms::decode_crosslink(fr.bytes.data(), fr.bytes.size(), crosslink_key(), d).accepted) continue;
     if (d.header.type == comms::CrosslinkType::ack && d.header.destination == 0x3C) ++acks_to_cera;
   }
   EXPECT_EQ(acks_to_cera, 2);
@@ -812,6 +814,8 @@ TEST_F(SbandTest, StuckBusyIsCountedAndTheTaskKeepsRunning) {
   // Ranging resumed after the fault.
   EXPECT_GE(sat(0).task.peer_stats(0x3B)->good_ranges, good_before + 4u);
   // It kept running without spinning: a bounded number of runs.
+  std::printf("petrie ran %u times in 40 s; littlefoot ranged it %u times after the fault\n", sat(1).runs,
+              sat(0).task.peer_stats(0x3B)->good_ranges - good_before);
   EXPECT_LT(sat(1).runs, 20000u);
 }
 
