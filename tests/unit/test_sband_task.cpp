@@ -473,7 +473,27 @@ TEST(SbandSlot, SlotLengthComesFromTheExchangesTimeOnAir) {
 
 TEST_F(SbandTest, LeaderRangesWithEveryTeammateEveryCycleWithoutOverlap) {
   make(3);
+  // Crosslink traffic besides the state shares and acks: a relay from one
+  // of the three every 0.37 s, each flooded over two hops.
+  const uint8_t msg[40] = {7};
+  int relays = 0;
+  for (uint64_t t = 370'000; t < 61'000'000; t += 370'000) {
+    run_until(t);
+    relays += sat(relays % 3).task.send_relay(1, msg, sizeof msg, clock.now_us()) ? 1 : 0;
+  }
   run_until(61'000'000);
+  std::printf("%d relays originated, %zu frames on the air, queue full %u/%u/%u times\n", relays,
+              channel.frames.size(), sat(0).task.stats().tx_queue_full, sat(1).task.stats().tx_queue_full,
+              sat(2).task.stats().tx_queue_full);
+  EXPECT_GT(relays, 150);
+  for (int p = 0; p < 3; ++p) {
+    // Every relay of the two others reached this one's ground sink, once
+    // (but the last ones, still queued at the end).
+    const int others = relays - (relays + 2 - p) / 3;
+    EXPECT_LE(static_cast<int>(sat(p).sinks.relays.size()), others) << p;
+    EXPECT_GE(static_cast<int>(sat(p).sinks.relays.size()), others - 2) << p;
+  }
+  for (int p = 0; p < 3; ++p) EXPECT_EQ(sat(p).task.stats().tx_failures, 0u);
   const tasks::SbandTask& a = sat(0).task;
   EXPECT_TRUE(a.leading());
   EXPECT_FALSE(sat(1).task.leading());
