@@ -133,6 +133,9 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   const char* name() const override { return "sband"; }
   void run(const core::RunContext& ctx) override;
   void bind(core::TaskId id) { id_ = id; }
+  // The first run, 1 ms from now (the task is not periodic: each run
+  // re-arms its own DIO1-or-deadline wait). Call once after bind().
+  void start() { sched_.wait_event(id_, radio_.dio1_event(), 1000); }
   void set_range_sink(RangeSink* s) { range_sink_ = s; }
   void set_relay_sink(RelaySink* s) { relay_sink_ = s; }
 
