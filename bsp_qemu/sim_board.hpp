@@ -54,6 +54,11 @@ class SimBoard {
   hal::wire::WireSpiDevice log_spi_;
   hal::wire::WireGpioPin gps_enable_;
   hal::wire::WireUart gps_uart_;  // the GPS receiver (the host board's twin)
+  hal::wire::WireSpiDevice sband_spi_;  // the S-band radio, likewise
+  hal::wire::WireGpioPin sband_reset_;
+  hal::wire::WireGpioPin sband_busy_;
+  hal::wire::WireGpioPin sband_dio1_;
+  app::SbandRadioPins sband_;
   app::Board board_;
   char name_[32] = {};  // AppConfig::name points here
   app::AppConfig config_;

@@ -54,10 +54,29 @@ App::App(const Board& board, const AppConfig& cfg)
     if (log_) nav_->set_sink(&*log_);
     if (beacon_) beacon_->set_nav(&*nav_);
   }
+  if (board_.sband) {
+    // The swarm key is the command key for now (one key per swarm); the
+    // crosslink key is derived from it, apart from the command and downlink keys.
+    const comms::KeyRef key = cfg_.command_key.data ? cfg_.command_key : command_key();
+    if (comms::derive_crosslink_key(key, crosslink_key_) == Status::ok) {
+      sband_nav_.app = this;
+      sband_radio_.emplace(board_.sband->spi, board_.sband->reset, board_.sband->busy, board_.sband->dio1,
+                           board_.clock);
+      tasks::SbandConfig sc;
+      sc.member_count = cfg_.swarm_size <= tasks::kSbandMaxMembers ? cfg_.swarm_size : tasks::kSbandMaxMembers;
+      for (uint8_t i = 0; i < sc.member_count; ++i) sc.members[i] = cfg_.swarm[i];
+      sc.own_id = cfg_.satellite_id;
+      sc.leader = cfg_.sband_leader;
+      // The sequence's epoch is the boot count: fresh after every reboot.
+      sband_.emplace(*sband_radio_, sched_, sband_nav_, console_, cfg_.name,
+                     comms::KeyRef{crosslink_key_, sizeof(crosslink_key_)}, record_.boot_count, sc);
+      if (beacon_) beacon_->set_swarm(&*sband_);
+    }
+  }
   core::Task* const tasks[kTaskCount] = {&health_,   &mode_task_, &heartbeat_, beacon_ ? &*beacon_ : nullptr,
                                          &power_, dosimeter_ ? &*dosimeter_ : nullptr,
                                          log_task_ ? &*log_task_ : nullptr, downlink_ ? &*downlink_ : nullptr,
-                                         nav_ ? &*nav_ : nullptr};
+                                         nav_ ? &*nav_ : nullptr, sband_ ? &*sband_ : nullptr};
   for (uint8_t t = 0; t < kTaskCount; ++t) {
     ids_[t] = kNoTask;
     if (!tasks[t]) continue;  // this board lacks the hardware
@@ -68,6 +87,7 @@ App::App(const Board& board, const AppConfig& cfg)
   if (beacon_) beacon_->bind(ids_[kTaskBeacon]);
   if (dosimeter_) dosimeter_->bind(ids_[kTaskDosimeter]);
   if (downlink_) downlink_->bind(ids_[kTaskDownlink]);
+  if (sband_) sband_->bind(ids_[kTaskSband]);
 }
 
 uint32_t App::period_us(Mode m, TaskIndex t) const {
@@ -88,6 +108,13 @@ uint32_t App::period_us(Mode m, TaskIndex t) const {
 void App::apply_task_rates(Mode m) {
   for (uint8_t t = 0; t < kTaskCount; ++t) {
     if (ids_[t] == kNoTask) continue;
+    if (kTaskPeriodMs[static_cast<uint8_t>(m)][t] == kEventDriven) {
+      // Enabled, no period: its first run arms its own waits (start()).
+      const bool was = sched_.enabled(ids_[t]);
+      sched_.set_enabled(ids_[t], true);
+      if (!was && t == kTaskSband && sband_) sband_->start();
+      continue;
+    }
     const uint32_t p = period_us(m, static_cast<TaskIndex>(t));
     const uint32_t phase =
         t == kTaskBeacon && p != 0 ? static_cast<uint32_t>(uint64_t{cfg_.beacon_offset_s} * 1000000 % p) : 0;
@@ -287,8 +314,8 @@ void App::fill_snapshot(comms::TelemetrySnapshot& s) const {
 }
 
 Status App::set_range_calibration(const comms::RangeCalibrationArgs& fit) {
-  if (range_control_ == nullptr) return Status::not_supported;
-  return range_control_->set_range_fit(fit.peer, range_fit_of(fit));
+  if (!sband_) return Status::not_supported;
+  return sband_->set_range_fit(fit.peer, range_fit_of(fit));
 }
 
 Result<uint32_t> App::start_downlink(const comms::DownlinkRequest& req, uint32_t session,

@@ -26,6 +26,7 @@
 #include "firmware/tasks/heartbeat_task.hpp"
 #include "firmware/tasks/mode_task.hpp"
 #include "firmware/tasks/nav_task.hpp"
+#include "firmware/tasks/sband_task.hpp"
 #include "firmware/tasks/power_task.hpp"
 
 namespace swarmsat::app {
@@ -77,7 +78,6 @@ class App final : public CommandPlant {
                                   uint64_t now_us) override;
   // Forwarded to the S-band task's calibrators (not_supported without one).
   Status set_range_calibration(const comms::RangeCalibrationArgs& fit) override;
-  void set_range_control(RangeCalibrationControl* c) { range_control_ = c; }
 
   const BootRecord& boot_record() const { return record_; }
   const SelfTestResult& selftest() const { return selftest_; }
@@ -104,6 +104,7 @@ class App final : public CommandPlant {
   const tasks::DownlinkTask* downlink() const { return downlink_ ? &*downlink_ : nullptr; }
   // Navigation (GPS + orbit EKF), when the board has the GPS UART.
   const tasks::NavTask* nav() const { return nav_ ? &*nav_ : nullptr; }
+  const tasks::SbandTask* sband() const { return sband_ ? &*sband_ : nullptr; }
   static constexpr core::TaskId kNoTask = 0xFF;
   uint32_t refused_transitions() const { return refused_transitions_; }
 
@@ -125,7 +126,6 @@ class App final : public CommandPlant {
   Console console_;
   BootRecordStore boot_store_;
   BootRecord record_{};
-  RangeCalibrationControl* range_control_ = nullptr;
   SelfTestResult selftest_{};
   Telemetry tlm_{};
   Mode mode_ = Mode::deploy;
@@ -150,6 +150,18 @@ class App final : public CommandPlant {
   uint8_t downlink_key_[32] = {};
   std::optional<tasks::DownlinkTask> downlink_;  // radio and log flash
   std::optional<tasks::NavTask> nav_;             // only on boards with the GPS UART
+  // The S-band task's view of the nav task: the own estimate and GPS time.
+  struct SbandNav final : tasks::SbandNavSource {
+    const App* app = nullptr;
+    const nav::OrbitEkf<float>* own_filter() const override { return app->nav_ ? &app->nav_->filter() : nullptr; }
+    bool gps_time_s(uint64_t now_us, double& t_s) const override {
+      return app->nav_ && app->nav_->gps_time_s(now_us, t_s);
+    }
+  };
+  SbandNav sband_nav_;
+  uint8_t crosslink_key_[32] = {};
+  std::optional<drivers::Sx1280> sband_radio_;  // only on boards with the S-band radio
+  std::optional<tasks::SbandTask> sband_;
   core::TaskId ids_[kTaskCount] = {};
 };
 

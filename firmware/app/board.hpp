@@ -106,6 +106,12 @@ struct AppConfig {
   // The key ground commands are authenticated with; empty: the build's key
   // (app::command_key(), from SWARMSAT_COMMAND_KEY_FILE).
   comms::KeyRef command_key{};
+  // The swarm for the S-band task (crosslinks, ranging): its members in
+  // handover order, this satellite among them, and the preferred ranging
+  // leader (0: the lowest id).
+  uint8_t swarm[8] = {0x3A, 0x3B, 0x3C};
+  uint8_t swarm_size = 3;
+  uint8_t sband_leader = 0;
 };
 
 }  // namespace swarmsat::app

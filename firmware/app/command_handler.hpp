@@ -22,15 +22,6 @@
 
 namespace swarmsat::app {
 
-// Who holds the S-band ranging fits, one per teammate (the S-band task).
-class RangeCalibrationControl {
- public:
-  virtual Status set_range_fit(uint8_t peer, const nav::RangeFit& fit) = 0;
-
- protected:
-  ~RangeCalibrationControl() = default;
-};
-
 // The command's fit in the calibrator's terms: a = 1 + ppb 1e-9, b in m,
 // the variances from the sigmas, no correlation.
 nav::RangeFit range_fit_of(const comms::RangeCalibrationArgs& a);

@@ -17,6 +17,7 @@ enum TaskIndex : uint8_t {
   kTaskLog,
   kTaskDownlink,
   kTaskNav,
+  kTaskSband,
   kTaskCount
 };
 
@@ -27,7 +28,8 @@ enum TaskIndex : uint8_t {
 // The log last: it records what the others measured in the same instant.
 // The downlink below the beacon, whose reply hands it the radio.
 // Navigation between the dosimeter and the log (its fixes feed the log).
-inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60, 40, 90, 55};
+// The S-band task just below the beacon: its slots are timed to a few ms.
+inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60, 40, 90, 55, 95};
 
 // Periods in milliseconds; a value of 1 means "the configured period"
 // (health_period_ms, heartbeat_period_s, beacon_period_s, battery_sample_s,
@@ -40,15 +42,18 @@ inline constexpr uint8_t kTaskPriority[kTaskCount] = {200, 150, 50, 100, 175, 60
 // only in downlink mode: a 1 s tick to start bursts and watch its session,
 // the rest on the radio's events. The beacon task keeps its grid there but
 // sends nothing (the downlink has the radio). Navigation runs at the GPS
-// rate wherever the GPS is powered (nominal, downlink).
+// rate wherever the GPS is powered (nominal, downlink). The S-band task is
+// not periodic (each run arms its own radio-or-deadline wait): a non-zero
+// entry (kEventDriven) only enables it, in nominal and downlink.
 inline constexpr uint32_t kConfigured = 1;
+inline constexpr uint32_t kEventDriven = 2;
 inline constexpr uint32_t kTaskPeriodMs[kModeCount][kTaskCount] = {
-    //               health       mode  heartbeat    beacon       power        dosimeter    log          downlink nav
-    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured, kConfigured, 0,       0},
-    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0,       1000},
-    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured, kConfigured, 0,       0},
-    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 1000,    1000},
-    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0,       0},
+    //               health       mode  heartbeat    beacon       power        dosimeter    log          downlink nav   sband
+    /* deploy    */ {kConfigured, 1000, kConfigured, 0,           kConfigured, kConfigured, kConfigured, 0,       0,    0},
+    /* nominal   */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0,       1000, kEventDriven},
+    /* low_power */ {kConfigured, 1000, 300000,      120000,      kConfigured, kConfigured, kConfigured, 0,       0,    0},
+    /* downlink  */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 1000,    1000, kEventDriven},
+    /* safe      */ {kConfigured, 1000, kConfigured, kConfigured, kConfigured, kConfigured, kConfigured, 0,       0,    0},
 };
 
 }  // namespace swarmsat::app

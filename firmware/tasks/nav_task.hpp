@@ -47,6 +47,13 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   void run(const core::RunContext& ctx) override;
 
   const nav::OrbitEkf<float>& filter() const { return ekf_; }
+  // GPS seconds at spacecraft time now_us, from the latest valid fix and the
+  // spacecraft clock since; false before the first fix.
+  bool gps_time_s(uint64_t now_us, double& t_s) const {
+    if (latest_fix_us_ == 0 || now_us < latest_fix_us_) return false;
+    t_s = latest_fix_s_ + static_cast<double>(now_us - latest_fix_us_) / 1e6;
+    return true;
+  }
   const drivers::GpsDriver& gps() const { return gps_; }
   const NavStats& stats() const { return stats_; }
   void set_sink(NavSink* sink) { sink_ = sink; }

@@ -107,6 +107,12 @@ const nav::RangeCalibrator* SbandTask::calibrator(uint8_t peer) const {
   return nullptr;
 }
 
+Status SbandTask::set_range_fit(uint8_t peer, const nav::RangeFit& fit) {
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (cfg_.members[i] == peer && peer != cfg_.own_id) return cal_[i].set(fit) ? Status::ok : Status::invalid_argument;
+  return Status::invalid_argument;
+}
+
 double SbandTask::gps_s(uint64_t now_us, bool& known) const {
   double t = 0;
   known = nav_.gps_time_s(now_us, t);
@@ -184,8 +190,11 @@ void SbandTask::run(const core::RunContext& ctx) {
   }
   if (radio_state_ == Radio::off && now >= radio_retry_us_ && radio_.state() == drivers::Sx1280State::off) {
     if (radio_.init(cfg_.lora) != Status::ok) {
+      // Backing off (1, 2, 4 ... 512 s): a radio that is absent or dead is
+      // not hammered every second; one that comes back is found again.
+      const uint32_t doublings = stats_.radio_init_failures < 9 ? stats_.radio_init_failures : 9;
       ++stats_.radio_init_failures;
-      radio_retry_us_ = now + kRadioRetryUs;
+      radio_retry_us_ = now + (kRadioRetryUs << doublings);
     }
   }
   handle_radio(now);
@@ -202,9 +211,16 @@ void SbandTask::run(const core::RunContext& ctx) {
   check_leader(now);
   plan(now);
 
-  // Next wake: DIO1, or the earliest deadline.
+  // Next wake: DIO1, or the earliest deadline. Without a working radio only
+  // the team tick, the stats and the radio's retry are due (the cycle and
+  // the slots cannot move on, and would otherwise wake the task every ms).
   uint64_t wake = next_tick_us_;
   if (next_stats_us_ < wake) wake = next_stats_us_;
+  if (radio_state_ == Radio::off) {
+    if (radio_retry_us_ > now && radio_retry_us_ < wake) wake = radio_retry_us_;
+    arm_wake(now, wake);
+    return;
+  }
   const uint64_t slot = next_slot_us();
   if (slot < wake) wake = slot;
   if (leading() && next_cycle_us_ < wake) wake = next_cycle_us_;
@@ -223,7 +239,10 @@ void SbandTask::run(const core::RunContext& ctx) {
     const uint64_t t = next_turn_us(now, 0);  // the schedule waits for our turn too
     if (t > now && t < wake) wake = t;
   }
-  if (radio_state_ == Radio::off && radio_retry_us_ > now && radio_retry_us_ < wake) wake = radio_retry_us_;
+  arm_wake(now, wake);
+}
+
+void SbandTask::arm_wake(uint64_t now, uint64_t wake) {
   if (wake <= now) wake = now + 1000;
   wake_at_us_ = wake;
   const uint64_t dt = wake - now;

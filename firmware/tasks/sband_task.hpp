@@ -157,6 +157,9 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   const SbandPeerStats* peer_stats(uint8_t id) const;
   const nav::TeamKnowledge& team() const { return team_; }
   const nav::RangeCalibrator* calibrator(uint8_t peer) const;
+  // A fit for the ranging with `peer` (set_range_calibration from the
+  // ground): invalid_argument for no such teammate or an unsound fit.
+  Status set_range_fit(uint8_t peer, const nav::RangeFit& fit);
   const comms::CrosslinkReceiver& receiver() const { return rx_; }
   const SbandConfig& config() const { return cfg_; }
 
@@ -173,6 +176,7 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   };
 
   void handle_radio(uint64_t now_us);
+  void arm_wake(uint64_t now_us, uint64_t wake_us);
   void plan(uint64_t now_us);
   void on_frame(const uint8_t* buf, size_t len, float rssi, uint64_t now_us);
   void on_schedule(const comms::CrosslinkFrame& f, uint64_t now_us);
