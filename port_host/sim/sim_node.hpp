@@ -111,6 +111,13 @@ struct Simulator::Node {
   };
   std::vector<NavSample> nav_samples;  // one per NAV line, for the summary plot
   double nav_first_t_s = 0;            // of the first NAV line
+  struct RangeSample {
+    double t_s;
+    size_t peer;
+    double truth_m, raw_err_m, cal_err_m;
+  };
+  std::vector<RangeSample> range_samples;  // one per RANGE line, for the summary plot
+  double range_first_t_s = 0;
   // the power model (scenario "power"): battery, solar input, loads
   std::unique_ptr<power::PowerModel> power;
   bool browned_out = false;  // the battery collapsed: the node is off until it recovers

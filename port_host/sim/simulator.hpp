@@ -91,6 +91,10 @@ struct NodeSummary {
   RunningStats nav_pos_err_m, nav_vel_err_mps, nav_conv_pos_err_m, nav_conv_vel_err_mps;
   uint64_t nav_beats_fix = 0, nav_compared = 0;  // converged estimates closer than their last fix
   double nav_warmup_s = 0;
+  // S-band ranging (RANGE lines) against the truth distance: absolute
+  // errors, uncalibrated and calibrated, and calibrated after an hour.
+  uint64_t ranges = 0;
+  RunningStats range_raw_err_m, range_cal_err_m, range_cal_conv_err_m;
   // With a power model: the battery over the run, and brown-outs.
   bool has_power = false;
   double battery_v_min = 0, battery_v_end = 0, soc_end = 0;
@@ -161,6 +165,9 @@ class Simulator {
   void set_sband_load(Node& n, uint64_t t_us);
   void write_power_plot() const;
   void write_nav_plot() const;
+  void range_report(Node& n, std::map<std::string, std::string> fields);
+  int node_of_satellite(uint32_t id) const;
+  void write_range_plot() const;
   void deliver_rf();
   static uint64_t fault_us(const Fault& f);
   void apply_faults();

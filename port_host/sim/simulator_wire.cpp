@@ -477,6 +477,12 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
     t.worst_us = std::max(t.worst_us, to_u64(f["worst_us"]));
   } else if (word == "SHUTDOWN") {
     n.sum.clean_shutdown = fields(line)["clean"] == "1";
+  } else if (word == "RANGE") {
+    try {
+      range_report(n, fields(line));
+    } catch (const std::exception&) {
+      log(n, "range", "unreadable RANGE line");
+    }
   } else if (word == "NAV") {
     try {
       nav_report(n, fields(line));

@@ -93,6 +93,15 @@ std::string format_summary(const SimSummary& s) {
       }
       o << "\n";
     }
+  for (const NodeSummary& n : s.nodes)
+    if (n.ranges) {
+      std::snprintf(buf, sizeof(buf),
+                    "%-12s ranging %llu exchanges against the truth: uncalibrated %.1f m RMS, calibrated %.1f m RMS "
+                    "(%.1f m after an hour)\n",
+                    n.name.c_str(), static_cast<unsigned long long>(n.ranges), n.range_raw_err_m.rms(),
+                    n.range_cal_err_m.rms(), n.range_cal_conv_err_m.rms());
+      o << buf;
+    }
   for (const StationSummary& st : s.stations) {
     std::string from;
     for (const auto& [name, count] : st.heard_from)
@@ -172,6 +181,13 @@ std::string summary_json(const SimSummary& s) {
       jn["nav_conv_vel_err_max_mps"] = n.nav_conv_vel_err_mps.max;
       if (n.nav_compared)
         jn["nav_beats_fix_pct"] = 100.0 * static_cast<double>(n.nav_beats_fix) / static_cast<double>(n.nav_compared);
+    }
+    if (n.ranges) {
+      jn["ranges"] = n.ranges;
+      jn["range_err_rms_m"] = n.range_raw_err_m.rms();
+      jn["range_cal_err_rms_m"] = n.range_cal_err_m.rms();
+      jn["range_cal_conv_err_rms_m"] = n.range_cal_conv_err_m.rms();
+      jn["range_cal_conv_err_max_m"] = n.range_cal_conv_err_m.max;
     }
     if (n.has_power) {
       jn["battery_v_end"] = n.battery_v_end;

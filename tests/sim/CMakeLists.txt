@@ -142,6 +142,17 @@ swarmsat_sim_test(sim_vr3x_day SCENARIO ${PROJECT_SOURCE_DIR}/scenarios/vr3x.jso
          "*:tasks.nav.overruns:EQ:0" "*:gps_fix_err_rms_m:GE:15")
 set_tests_properties(sim_vr3x_day PROPERTIES TIMEOUT 600)
 
+# Issue 7, end to end (short; the two-day V-R3x swarm is still to come): the
+# three deployed together with GPS, the EKF and the SX1280; the leader
+# ranges with each teammate every 5 s (RANGE lines against the truth
+# distance, calibration against both ends' filters), states are shared.
+swarmsat_sim_test(sim_swarm_sband SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/swarm_sband.json
+  CHECKS "*:exit_code:EQ:0" "littlefoot:ranges:GE:2800" "littlefoot:ranging_answered:GE:2800"
+         "littlefoot:range_cal_conv_err_rms_m:LE:4" "littlefoot:range_err_rms_m:GE:5" "petrie:sband_rx:GE:1000"
+         "cera:sband_rx:GE:1000" "*:tasks.sband.overruns:EQ:0"
+  LOG_LINES "RANGE node=littlefoot peer=59" "RANGE node=littlefoot peer=60" "SBAND node=petrie leader=58")
+set_tests_properties(sim_swarm_sband PROPERTIES TIMEOUT 600)
+
 # Radios that hear each other while the others run ahead: every window hears
 # the next slot's beacon; strict lockstep must give the very same log.
 set(MATES ${CMAKE_CURRENT_SOURCE_DIR}/teammates.json)
