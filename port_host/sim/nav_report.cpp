@@ -12,10 +12,8 @@ void Simulator::write_nav_plot() const {
   bool any = false;
   for (const auto& n : nodes_) any = any || !n->nav_samples.empty();
   if (!any) return;
-  const bool days = static_cast<double>(end_us_) / 1e6 > 3 * 86400.0;
-  const double unit = days ? 86400.0 : 3600.0;
-  plot::LinePlot p(scenario_.name + ": on-board orbit estimate against the truth", 1200, 190);
-  p.set_x_label(days ? "time [days]" : "time [h]");
+  const double unit = run_plot_unit();
+  plot::LinePlot p = run_plot("on-board orbit estimate against the truth");
   plot::Panel& pos = p.add_panel("position error [m]");
   plot::Panel& vel = p.add_panel("velocity error [cm/s]");
   plot::Panel& sig = p.add_panel("filter position sigma [m]");

@@ -7,15 +7,20 @@
 
 namespace swarmsat::sim {
 
+double Simulator::run_plot_unit() const { return static_cast<double>(end_us_) / 1e6 > 3 * 86400.0 ? 86400.0 : 3600.0; }
+
+plot::LinePlot Simulator::run_plot(const std::string& what) const {
+  plot::LinePlot p(scenario_.name + ": " + what, 1200, 190);
+  p.set_x_label(run_plot_unit() == 86400.0 ? "time [days]" : "time [h]");
+  return p;
+}
+
 void Simulator::write_power_plot() const {
   bool any = false;
   for (const auto& n : nodes_) any = any || !n->power_samples.empty();
   if (!any) return;
-  const double span_s = static_cast<double>(end_us_) / 1e6;
-  const bool days = span_s > 3 * 86400.0;
-  const double unit = days ? 86400.0 : 3600.0;
-  plot::LinePlot p(scenario_.name + ": power", 1200, 190);
-  p.set_x_label(days ? "time [days]" : "time [h]");
+  const double unit = run_plot_unit();
+  plot::LinePlot p = run_plot("power");
   plot::Panel& v = p.add_panel("battery [V]");
   plot::Panel& soc = p.add_panel("state of charge [%]");
   plot::Panel& sol = p.add_panel("charger current [mA]");

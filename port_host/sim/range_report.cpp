@@ -47,10 +47,8 @@ void Simulator::write_range_plot() const {
   bool any = false;
   for (const auto& n : nodes_) any = any || !n->range_samples.empty();
   if (!any) return;
-  const bool days = static_cast<double>(end_us_) / 1e6 > 3 * 86400.0;
-  const double unit = days ? 86400.0 : 3600.0;
-  plot::LinePlot p(scenario_.name + ": S-band ranging against the truth", 1200, 190);
-  p.set_x_label(days ? "time [days]" : "time [h]");
+  const double unit = run_plot_unit();
+  plot::LinePlot p = run_plot("S-band ranging against the truth");
   plot::Panel& cal = p.add_panel("calibrated range error [m]");
   plot::Panel& raw = p.add_panel("uncalibrated range error [m]");
   plot::Panel& dist = p.add_panel("distance [km]");

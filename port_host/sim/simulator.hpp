@@ -20,6 +20,7 @@
 #include "port_host/sim/devices/gpio_bank.hpp"
 #include "port_host/sim/devices/storage_device.hpp"
 #include "port_host/sim/event_log.hpp"
+#include "port_host/sim/plot/line_plot.hpp"
 #include "port_host/sim/rf_world.hpp"
 #include "port_host/sim/scenario.hpp"
 
@@ -163,6 +164,10 @@ class Simulator {
   void advance_power(Node& n, uint64_t t_us);
   void set_radio_load(Node& n, uint64_t t_us);
   void set_sband_load(Node& n, uint64_t t_us);
+  // A summary plot of the run: hours, or days for runs over three days
+  // (the x values are seconds / run_plot_unit()).
+  plot::LinePlot run_plot(const std::string& what) const;
+  double run_plot_unit() const;
   void write_power_plot() const;
   void write_nav_plot() const;
   void range_report(Node& n, std::map<std::string, std::string> fields);
