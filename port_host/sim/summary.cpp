@@ -30,11 +30,12 @@ std::string format_summary(const SimSummary& s) {
       tasks += name + " " + std::to_string(t.runs) + "/" + std::to_string(t.overruns) + "/" +
                std::to_string(t.worst_us);
     }
-    std::snprintf(buf, sizeof(buf), "%-12s %-5s %5u %10u %7u %5u %-10s %4u %4d %5s  %s\n",
+    // The task list apart: it outgrows any fixed buffer as tasks are added.
+    std::snprintf(buf, sizeof(buf), "%-12s %-5s %5u %10u %7u %5u %-10s %4u %4d %5s  ",
                   n.name.c_str(), n.kind.c_str(), n.boots, n.heartbeats, n.radio_tx, n.mode_changes,
                   n.last_mode.c_str(), n.watchdog_resets + n.runaways, n.exit_code,
-                  n.clean_shutdown ? "yes" : "NO", tasks.c_str());
-    o << buf;
+                  n.clean_shutdown ? "yes" : "NO");
+    o << buf << tasks << "\n";
   }
   if (s.rf.transmissions) {
     std::snprintf(buf, sizeof(buf),
