@@ -73,9 +73,10 @@ struct Board {
   hal::GpioPin* gps_enable = nullptr;
   // The GPS receiver's UART (SkyTraq S1216, firmware/drivers/gps). Absent: no fixes.
   hal::Uart* gps_uart = nullptr;
-  // The S-band radio (SX1280). Absent: no crosslink and no ranging. No task
-  // uses it yet; the host board composes it (the simulator's "sx1280"
-  // device answers there), the QEMU and flight boards leave it null.
+  // The S-band radio (SX1280) for the S-band task (docs/sband.md). Absent:
+  // no crosslink and no ranging. The host and QEMU simulation boards compose
+  // it (the simulator's "sx1280" device answers there); the flight board
+  // leaves it null until its SERCOM is composed.
   const SbandRadioPins* sband = nullptr;
 };
 
