@@ -36,7 +36,7 @@ App::App(const Board& board, const AppConfig& cfg)
   if (board_.uhf) {
     uhf_.emplace(board_.uhf->spi, board_.uhf->reset, board_.uhf->dio0, board_.clock);
     beacon_.emplace(*uhf_, sched_, *this, tlm_, record_.boot_count, cfg_, console_);
-    const comms::KeyRef key = cfg_.command_key.data ? cfg_.command_key : command_key();
+    const comms::KeyRef key = ground_key();
     hal::Storage& store = board_.command_store ? *board_.command_store : no_command_store_;
     commands_.emplace(key, store, board_.command_store_base, cfg_.satellite_id, *this);
     beacon_->set_uplink_sink(&*commands_);
@@ -57,7 +57,7 @@ App::App(const Board& board, const AppConfig& cfg)
   if (board_.sband) {
     // The swarm key is the command key for now (one key per swarm); the
     // crosslink key is derived from it, apart from the command and downlink keys.
-    const comms::KeyRef key = cfg_.command_key.data ? cfg_.command_key : command_key();
+    const comms::KeyRef key = ground_key();
     if (comms::derive_crosslink_key(key, crosslink_key_) == Status::ok) {
       sband_nav_.app = this;
       sband_radio_.emplace(board_.sband->spi, board_.sband->reset, board_.sband->busy, board_.sband->dio1,
@@ -312,6 +312,11 @@ void App::fill_snapshot(comms::TelemetrySnapshot& s) const {
     s.last_uplink_rssi_dbm = static_cast<int16_t>(beacon_->stats().last_uplink_rssi_dbm);
   }
 }
+
+// The key ground commands are signed with: the configured one (tests, the
+// simulator) or the build's (app::command_key()). It also stands for the
+// swarm key, from which the crosslink key is derived.
+comms::KeyRef App::ground_key() const { return cfg_.command_key.data ? cfg_.command_key : command_key(); }
 
 Status App::set_range_calibration(const comms::RangeCalibrationArgs& fit) {
   if (!sband_) return Status::not_supported;

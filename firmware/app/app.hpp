@@ -150,6 +150,7 @@ class App final : public CommandPlant {
   uint8_t downlink_key_[32] = {};
   std::optional<tasks::DownlinkTask> downlink_;  // radio and log flash
   std::optional<tasks::NavTask> nav_;             // only on boards with the GPS UART
+  comms::KeyRef ground_key() const;
   // The S-band task's view of the nav task: the own estimate and GPS time.
   struct SbandNav final : tasks::SbandNavSource {
     const App* app = nullptr;
