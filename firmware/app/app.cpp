@@ -67,6 +67,10 @@ App::App(const Board& board, const AppConfig& cfg)
       for (uint8_t i = 0; i < sc.member_count; ++i) sc.members[i] = cfg_.swarm[i];
       sc.own_id = cfg_.satellite_id;
       sc.leader = cfg_.sband_leader;
+      sc.share_fixes = cfg_.sband_share_fixes;
+      sc.bulk_peer = cfg_.sband_bulk_peer;
+      sc.bulk_bytes = cfg_.sband_bulk_bytes;
+      sc.bulk_period_s = cfg_.sband_bulk_period_s;
       // The sequence's epoch is the boot count: fresh after every reboot.
       sband_.emplace(*sband_radio_, sched_, sband_nav_, console_, cfg_.name,
                      comms::KeyRef{crosslink_key_, sizeof(crosslink_key_)}, record_.boot_count, sc);

@@ -158,6 +158,13 @@ class App final : public CommandPlant {
     bool gps_time_s(uint64_t now_us, double& t_s) const override {
       return app->nav_ && app->nav_->gps_time_s(now_us, t_s);
     }
+    bool latest_fix(nav::SharedState& out) const override {
+      if (!app->nav_ || !app->nav_->latest_fix(out.t_s, out.r, out.v)) return false;
+      const nav::EkfConfig& c = app->nav_->filter().config();
+      out.pos_sigma_m = static_cast<float>(c.sigma_pos_m);
+      out.vel_sigma_mps = static_cast<float>(c.sigma_vel_mps);
+      return true;
+    }
   };
   SbandNav sband_nav_;
   uint8_t crosslink_key_[32] = {};

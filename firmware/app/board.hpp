@@ -113,6 +113,13 @@ struct AppConfig {
   uint8_t swarm[8] = {0x3A, 0x3B, 0x3C};
   uint8_t swarm_size = 3;
   uint8_t sband_leader = 0;
+  // State sharing from raw fixes instead of the filter (the thesis' baseline).
+  bool sband_share_fixes = false;
+  // The bulk link test (docs/sband.md): every sband_bulk_period_s a transfer
+  // of sband_bulk_bytes to sband_bulk_peer (0: none; 255: each teammate in turn).
+  uint8_t sband_bulk_peer = 0;
+  uint32_t sband_bulk_bytes = 32768;
+  uint32_t sband_bulk_period_s = 1800;
 };
 
 }  // namespace swarmsat::app

@@ -111,6 +111,18 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
     } else if (same(key, klen, "dosimeter_period_s")) {
       ok = parse_u32(val, vlen, n) && n > 0 && n <= kMaxPeriodS;
       if (ok) cfg.dosimeter_period_s = n;
+    } else if (same(key, klen, "sband_share_fixes")) {
+      ok = parse_u32(val, vlen, n) && n <= 1;
+      if (ok) cfg.sband_share_fixes = n == 1;
+    } else if (same(key, klen, "sband_bulk_peer")) {
+      ok = parse_u32(val, vlen, n) && n <= 0xFF;
+      if (ok) cfg.sband_bulk_peer = static_cast<uint8_t>(n);
+    } else if (same(key, klen, "sband_bulk_bytes")) {
+      ok = parse_u32(val, vlen, n) && n >= 1 && n <= 109056;
+      if (ok) cfg.sband_bulk_bytes = n;
+    } else if (same(key, klen, "sband_bulk_period_s")) {
+      ok = parse_u32(val, vlen, n) && n >= 10 && n <= kMaxPeriodS;
+      if (ok) cfg.sband_bulk_period_s = n;
     } else if (same(key, klen, "inject_selftest_fault")) {
       ok = parse_u32(val, vlen, n) && n <= 1;
       if (ok) cfg.inject_selftest_fault = n == 1;

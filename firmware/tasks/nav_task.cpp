@@ -44,6 +44,8 @@ void NavTask::on_fix(const drivers::GpsFix& fix) {
   }
   latest_fix_s_ = t;
   latest_fix_us_ = now_us_;
+  latest_fix_r_ = ri;
+  latest_fix_v_ = vi;
   if (ekf_.initialised()) {
     const double ahead = t - ekf_.time_s();
     if (ahead > kMaxCoastS || ahead < -kMaxStaleS) {

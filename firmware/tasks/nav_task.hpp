@@ -47,6 +47,14 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   void run(const core::RunContext& ctx) override;
 
   const nav::OrbitEkf<float>& filter() const { return ekf_; }
+  // The latest valid fix, inertial, at its GPS time (false before the first).
+  bool latest_fix(double& t_s, nav::Vec3& r, nav::Vec3& v) const {
+    if (latest_fix_us_ == 0) return false;
+    t_s = latest_fix_s_;
+    r = latest_fix_r_;
+    v = latest_fix_v_;
+    return true;
+  }
   // GPS seconds at spacecraft time now_us, from the latest valid fix and the
   // spacecraft clock since; false before the first fix.
   bool gps_time_s(uint64_t now_us, double& t_s) const {
@@ -84,6 +92,7 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   uint64_t last_fix_us_ = 0;    // spacecraft time of the last fix used
   double latest_fix_s_ = 0;     // GPS seconds of the latest valid fix, used or not
   uint64_t latest_fix_us_ = 0;  // and the spacecraft time it arrived
+  nav::Vec3 latest_fix_r_, latest_fix_v_;  // its inertial position and velocity
   uint64_t now_us_ = 0;       // of the current run (fixes arrive inside poll())
   uint32_t rejected_at_report_ = 0;
 };

@@ -17,6 +17,7 @@ constexpr uint64_t kTickUs = 1000000;          // TeamKnowledge::tick
 constexpr uint64_t kRadioRetryUs = 1000000;    // after a radio error
 constexpr uint64_t kTxGuardUs = 2000;          // TX must end this long before a slot
 constexpr int kMaxPacketsPerRun = 4;
+constexpr double kShareOffsetVarM2 = 25.0;     // a fit is shared once its offset's sigma is below 5 m
 
 uint8_t ranging_bw_code(drivers::Sx1280Bandwidth bw) {
   switch (bw) {
@@ -53,7 +54,7 @@ uint16_t sband_slot_ms(const drivers::Sx1280RangingConfig& rc, uint16_t toleranc
 SbandTask::SbandTask(drivers::Sx1280& radio, core::Scheduler& sched, SbandNavSource& nav, app::Console& console,
                      const char* node, comms::KeyRef crosslink_key, uint32_t epoch, const SbandConfig& cfg)
     : radio_(radio), sched_(sched), nav_(nav), console_(console), node_(node), cfg_(cfg), key_(crosslink_key),
-      rx_(crosslink_key, cfg.own_id), seq_(epoch), team_(cfg.own_id, cfg.team) {
+      rx_(crosslink_key, cfg.own_id), seq_(epoch), team_(cfg.own_id, cfg.team), bulk_tx_(cfg.bulk) {
   if (cfg_.member_count > kSbandMaxMembers) cfg_.member_count = kSbandMaxMembers;
   if (cfg_.leader == 0 || !member(cfg_.leader)) {
     uint8_t lowest = 0xFF;
@@ -187,6 +188,9 @@ void SbandTask::run(const core::RunContext& ctx) {
     next_cycle_us_ = now + uint64_t{cfg_.first_cycle_ms} * 1000;
     next_tick_us_ = now + kTickUs;
     next_stats_us_ = now + uint64_t{cfg_.stats_period_ms} * 1000;
+    next_bulk_us_ = now + uint64_t{cfg_.bulk_first_s} * 1000000;
+    next_team_report_us_ = now + uint64_t{cfg_.team_report_s} * 1000000;
+    next_cal_share_us_ = now + uint64_t{cfg_.calibration_share_s} * 1000000;
   }
   if (radio_state_ == Radio::off && now >= radio_retry_us_ && radio_.state() == drivers::Sx1280State::off) {
     if (radio_.init(cfg_.lora) != Status::ok) {
@@ -202,6 +206,15 @@ void SbandTask::run(const core::RunContext& ctx) {
     tick_team(now);
     next_tick_us_ += kTickUs;
     if (next_tick_us_ <= now) next_tick_us_ = now + kTickUs;
+  }
+  tick_bulk(now);
+  if (cfg_.team_report_s != 0 && now >= next_team_report_us_) {
+    team_lines(now);
+    next_team_report_us_ = now + uint64_t{cfg_.team_report_s} * 1000000;
+  }
+  if (cfg_.calibration_share_s != 0 && now >= next_cal_share_us_) {
+    share_calibrations(now);
+    next_cal_share_us_ = now + uint64_t{cfg_.calibration_share_s} * 1000000;
   }
   if (now >= next_stats_us_) {
     stats_line(now);
@@ -231,10 +244,14 @@ void SbandTask::run(const core::RunContext& ctx) {
   }
   if (radio_state_ == Radio::tx || radio_state_ == Radio::master || radio_state_ == Radio::slave) {
     if (op_deadline_us_ < wake) wake = op_deadline_us_;
-  } else if (tx_count_ > 0) {
-    const uint64_t t = next_turn_us(now, 0);
+  } else if (tx_count_ > 0 || bulk_tx_.state() == comms::BulkState::sending) {
+    uint64_t t = next_turn_us(now, 0);
+    if (quiet_until_us_ > now && quiet_until_us_ > t) t = quiet_until_us_;
     if (t > now && t < wake) wake = t;
   }
+  if (bulk_tx_.state() == comms::BulkState::awaiting_ack && bulk_tx_.ack_deadline_us() < wake)
+    wake = bulk_tx_.ack_deadline_us();
+  if (cfg_.bulk_peer != 0 && !bulk_tx_.active() && next_bulk_us_ < wake) wake = next_bulk_us_;
   if (leading() && next_cycle_us_ <= now) {
     const uint64_t t = next_turn_us(now, 0);  // the schedule waits for our turn too
     if (t > now && t < wake) wake = t;
@@ -258,16 +275,18 @@ void SbandTask::handle_radio(uint64_t now) {
       const Status s = radio_.finish_tx();
       if (s == Status::busy) return;
       radio_state_ = Radio::off;
-      const bool was_schedule = !tx_is_queue_head_;
-      if (tx_is_queue_head_ && tx_count_ > 0) {
+      const bool was_schedule = tx_kind_ == TxKind::schedule;
+      if (tx_kind_ == TxKind::queued && tx_count_ > 0) {
         tx_head_ = (tx_head_ + 1) % kTxQueue;
         --tx_count_;
       }
       if (s != Status::ok) {
         ++stats_.tx_failures;
+        if (tx_kind_ == TxKind::bulk) bulk_tx_.on_send_failed(now);
         return;
       }
       ++stats_.frames_tx;
+      if (tx_kind_ == TxKind::bulk) bulk_tx_.on_sent(bulk_seq_pending_, now);
       if (was_schedule) {
         // Slots are timed from the frame's end, as the teammates time them.
         size_t n = 0;
@@ -298,6 +317,10 @@ void SbandTask::handle_radio(uint64_t now) {
         } else {
           ++stats_.master_failures;
           if (p) ++p->bad_ranges;
+          LineWriter<96> w;
+          w.str("RANGE").kv("node", node_).kv("peer", op_peer_).kv("fail", hal::to_string(r.status()));
+          w.kv("t_ms", now / 1000);
+          console_.line(w);
         }
       } else {
         r.ok() ? ++stats_.slave_responses : ++stats_.slave_timeouts;
@@ -345,13 +368,16 @@ void SbandTask::plan(uint64_t now) {
     return;
   }
   // The leader's cycle.
-  if (leading() && now >= next_cycle_us_ && now >= window_end_us_ &&
+  if (leading() && now >= next_cycle_us_ && now >= window_end_us_ && now >= quiet_until_us_ &&
       next_turn_us(now, lora_toa_us(comms::kCrosslinkMaxFrame)) == now) {
     send_schedule(now);
     if (radio_state_ == Radio::tx) return;
   }
   if (tx_count_ > 0 && now >= ranging_busy_until_us()) {
     if (start_tx_item(now)) return;
+  }
+  if (tx_count_ == 0 && bulk_tx_.state() == comms::BulkState::sending && now >= ranging_busy_until_us()) {
+    if (start_bulk_chunk(now)) return;
   }
   if (radio_state_ != Radio::rx) listen(now);
 }
@@ -401,8 +427,12 @@ bool SbandTask::start_tx_item(uint64_t now) {
   // A master's action is `tolerance` after its slot's start; a slave's is the start.
   const uint64_t lead = slot != core::Scheduler::kNever && slots_[slot_next_].master ? cfg_.tolerance_ms * 1000u : 0u;
   const uint64_t slot_start = slot == core::Scheduler::kNever ? slot : slot - lead;
-  if (now + toa + kTxGuardUs > slot_start || next_turn_us(now, toa) != now) {
+  if (now + toa + kTxGuardUs > slot_start || (!it.immediate && next_turn_us(now, toa) != now)) {
     ++stats_.tx_deferred;
+    return false;
+  }
+  if (!it.immediate && now < quiet_until_us_) {
+    ++stats_.quiet_deferrals;
     return false;
   }
   const Result<uint32_t> r = radio_.start_tx(it.bytes, it.len);
@@ -413,12 +443,12 @@ bool SbandTask::start_tx_item(uint64_t now) {
     return false;
   }
   radio_state_ = Radio::tx;
-  tx_is_queue_head_ = true;
+  tx_kind_ = TxKind::queued;
   op_deadline_us_ = radio_.tx_deadline_us();
   return true;
 }
 
-bool SbandTask::queue_bytes(const uint8_t* b, size_t len, bool front) {
+bool SbandTask::queue_bytes(const uint8_t* b, size_t len, bool front, bool immediate) {
   if (len == 0 || len > comms::kCrosslinkMaxFrame) return false;
   if (tx_count_ >= kTxQueue) {
     ++stats_.tx_queue_full;
@@ -426,7 +456,7 @@ bool SbandTask::queue_bytes(const uint8_t* b, size_t len, bool front) {
   }
   // The head may be on the air: a front insertion goes behind it then.
   size_t at;
-  if (front && !(radio_state_ == Radio::tx && tx_is_queue_head_)) {
+  if (front && !(radio_state_ == Radio::tx && tx_kind_ == TxKind::queued)) {
     tx_head_ = (tx_head_ + kTxQueue - 1) % kTxQueue;
     at = tx_head_;
   } else if (front && tx_count_ > 0) {
@@ -437,18 +467,19 @@ bool SbandTask::queue_bytes(const uint8_t* b, size_t len, bool front) {
     at = (tx_head_ + tx_count_) % kTxQueue;
   }
   txq_[at].len = static_cast<uint8_t>(len);
+  txq_[at].immediate = immediate;
   for (size_t i = 0; i < len; ++i) txq_[at].bytes[i] = b[i];
   ++tx_count_;
   return true;
 }
 
-bool SbandTask::queue(const comms::CrosslinkFrame& f, bool front) {
+bool SbandTask::queue(const comms::CrosslinkFrame& f, bool front, bool immediate) {
   const Result<size_t> n = comms::encode_crosslink(f, key_, txbuf_, sizeof txbuf_);
   if (!n.ok()) {
     ++stats_.tx_failures;
     return false;
   }
-  return queue_bytes(txbuf_, n.value(), front);
+  return queue_bytes(txbuf_, n.value(), front, immediate);
 }
 
 // ---------------------------------------------------------------- schedule
@@ -513,7 +544,7 @@ void SbandTask::send_schedule(uint64_t now) {
   }
   ++stats_.schedules_sent;
   radio_state_ = Radio::tx;
-  tx_is_queue_head_ = false;
+  tx_kind_ = TxKind::schedule;
   op_deadline_us_ = radio_.tx_deadline_us();
 }
 
@@ -636,6 +667,18 @@ void SbandTask::on_frame(const uint8_t* buf, size_t len, float rssi, uint64_t no
   const comms::CrosslinkVerdict v = rx_.receive(buf, len, frame_);
   if (!v.accepted) {
     ++stats_.frames_rejected;
+    ++stats_.rejected_by_reason[static_cast<size_t>(v.reason)];
+    // A teammate's bulk burst to a third: keep off the air until its next
+    // chunk (or the ack that ends it) has gone. The header is read before
+    // the tag is checked, so at worst a forged frame costs one frame time.
+    if (v.reason == comms::CrosslinkReject::not_for_us && len >= 5 &&
+        buf[1] == static_cast<uint8_t>(comms::CrosslinkType::bulk)) {
+      const bool last = (buf[2] & comms::kCrosslinkAckRequested) != 0;
+      const uint64_t until =
+          now + lora_toa_us(last ? comms::kCrosslinkOverhead + comms::kAckPayloadSize : comms::kCrosslinkMaxFrame) +
+          2 * kTxGuardUs;
+      if (until > quiet_until_us_) quiet_until_us_ = until;
+    }
     // A duplicate the sender resent because our ack was lost: ack again, never act again.
     if (v.authentic && v.reason == comms::CrosslinkReject::replay &&
         (frame_.header.flags & comms::kCrosslinkAckRequested) != 0 &&
@@ -671,6 +714,9 @@ void SbandTask::on_frame(const uint8_t* buf, size_t len, float rssi, uint64_t no
         ++stats_.acks_received;
         if (frame_.message.ack.acked_type == comms::CrosslinkType::state_share && known)
           team_.on_ack(frame_.header.source, static_cast<uint16_t>(frame_.message.ack.acked_sequence), t);
+        if (frame_.message.ack.acked_type == comms::CrosslinkType::bulk && bulk_tx_.active() &&
+            frame_.header.source == bulk_tx_.peer())
+          bulk_tx_.on_ack(frame_.message.ack.acked_sequence, frame_.message.ack.received, now);
         break;
       case comms::CrosslinkType::ranging_schedule:
         on_schedule(frame_, now);
@@ -679,20 +725,11 @@ void SbandTask::on_frame(const uint8_t* buf, size_t len, float rssi, uint64_t no
         on_relay(frame_, now);
         break;
       case comms::CrosslinkType::bulk:
-        ++stats_.bulk_chunks;  // receive-and-ack only: reassembly is the sink's (not done yet)
-        if (relay_sink_ != nullptr) relay_sink_->on_bulk_chunk(frame_.message.bulk, frame_.header.source, now);
+        on_bulk_frame(frame_, now);
         break;
-      case comms::CrosslinkType::range_calibration: {
-        // A teammate's fit sets nothing here: logged and counted for the ground.
-        ++stats_.calibrations_heard;
-        if (SbandPeerStats* p = peer_stats_mut(frame_.header.source)) ++p->calibrations_heard;
-        LineWriter<128> w;
-        w.str("XCAL").kv("node", node_).kv("from", frame_.header.source).kv("peer", frame_.message.calibration.peer);
-        w.str(" scale_ppb=").i64(frame_.message.calibration.scale_ppb);
-        w.str(" offset_mm=").i64(frame_.message.calibration.offset_mm);
-        console_.line(w);
+      case comms::CrosslinkType::range_calibration:
+        on_calibration(frame_);
         break;
-      }
     }
     if ((frame_.header.flags & comms::kCrosslinkAckRequested) == 0 || frame_.header.type == comms::CrosslinkType::ack)
       return;
@@ -712,7 +749,167 @@ void SbandTask::on_frame(const uint8_t* buf, size_t len, float rssi, uint64_t no
   f.header.destination = to;
   f.header.sequence = sq.value();
   f.message.set(a);
-  if (queue(f, true)) ++stats_.acks_sent;
+  // The ack that ends a bulk burst goes at once: the sender waits for it,
+  // and the third member keeps quiet for it.
+  if (queue(f, true, a.acked_type == comms::CrosslinkType::bulk)) ++stats_.acks_sent;
+}
+
+// ---------------------------------------------------------------- bulk
+
+void SbandTask::on_bulk_frame(const comms::CrosslinkFrame& f, uint64_t now) {
+  ++stats_.bulk_chunks;
+  if (relay_sink_ != nullptr) relay_sink_->on_bulk_chunk(f.message.bulk, f.header.source, now);
+  if (bulk_rx_.on_chunk(f.message.bulk, f.header.source, now) != comms::BulkChunkVerdict::complete) return;
+  ++stats_.bulk_received;
+  LineWriter<192> w;
+  w.str("BULK").kv("node", node_).kv("from", bulk_rx_.from()).kv("id", bulk_rx_.id()).kv("bytes", bulk_rx_.bytes());
+  w.kv("chunks", bulk_rx_.chunks()).kv("dup", bulk_rx_.duplicates()).kv("errors", bulk_rx_.data_errors());
+  w.kv("dur_ms", (bulk_rx_.last_us() - bulk_rx_.first_us()) / 1000).kv("t_ms", now / 1000);
+  console_.line(w);
+}
+
+// Starts the link test when due, reports a session that ended.
+void SbandTask::tick_bulk(uint64_t now) {
+  bulk_tx_.tick(now);
+  const comms::BulkState st = bulk_tx_.state();
+  if (!bulk_reported_ && (st == comms::BulkState::complete || st == comms::BulkState::failed)) {
+    bulk_reported_ = true;
+    const bool ok = bulk_tx_.state() == comms::BulkState::complete;
+    ok ? ++stats_.bulk_complete : ++stats_.bulk_failed;
+    // The LoRa bit rate before coding, SF * BW / 2^SF: what the goodput is a fraction of.
+    const uint32_t raw_bps = static_cast<uint32_t>(
+        uint64_t{cfg_.lora.spreading_factor} * drivers::sx1280_bandwidth_hz(cfg_.lora.bandwidth) >>
+        cfg_.lora.spreading_factor);
+    LineWriter<256> w;
+    w.str("BULKTX").kv("node", node_).kv("peer", bulk_tx_.peer()).kv("id", bulk_tx_.id());
+    w.kv("result", ok ? "complete" : "failed").kv("bytes", bulk_tx_.acked_bytes()).kv("total", bulk_tx_.total());
+    w.kv("chunks", bulk_tx_.chunks_sent()).kv("resent", bulk_tx_.chunks_resent()).kv("bursts", bulk_tx_.bursts());
+    w.kv("silent", bulk_tx_.silent_bursts()).kv("start_ms", bulk_tx_.started_us() / 1000);
+    w.kv("dur_ms", (bulk_tx_.ended_us() - bulk_tx_.started_us()) / 1000).kv("raw_bps", raw_bps);
+    w.kv("t_ms", now / 1000);
+    console_.line(w);
+  }
+  if (cfg_.bulk_peer == 0 || bulk_tx_.active() || now < next_bulk_us_ || radio_state_ == Radio::off) return;
+  next_bulk_us_ = now + uint64_t{cfg_.bulk_period_s} * 1000000;
+  uint8_t peer = cfg_.bulk_peer;
+  for (size_t k = 0; peer == comms::kCrosslinkBroadcast && k < cfg_.member_count; ++k) {  // each teammate in turn
+    const uint8_t id = cfg_.members[bulk_rotation_++ % cfg_.member_count];
+    if (id != cfg_.own_id) peer = id;
+  }
+  if (!member(peer) || peer == cfg_.own_id) return;
+  ++bulk_count_;
+  // The id names the transfer with our id and a count.
+  const uint32_t id = (uint32_t{cfg_.own_id} << 24) | (bulk_count_ & 0xFFFFFFu);
+  if (bulk_tx_.start(id, peer, comms::kBulkKindLinkTest, cfg_.bulk_bytes, now)) {
+    ++stats_.bulk_sessions;
+    bulk_reported_ = false;
+  }
+}
+
+// A burst's first chunk waits for our turn; the rest follow back to back
+// (the teammates keep quiet while they hear them). None crosses a slot.
+bool SbandTask::start_bulk_chunk(uint64_t now) {
+  comms::BulkChunk& c = frame_.message.bulk;
+  frame_.message.set(comms::BulkChunk{});
+  bool last = false;
+  if (!bulk_tx_.next_chunk(c, last)) return false;
+  const size_t len = comms::kCrosslinkOverhead + comms::kBulkFixedSize + c.length;
+  const uint32_t toa = lora_toa_us(len);
+  const uint64_t slot = next_slot_us();
+  const uint64_t lead = slot != core::Scheduler::kNever && slots_[slot_next_].master ? cfg_.tolerance_ms * 1000u : 0u;
+  const uint64_t slot_start = slot == core::Scheduler::kNever ? slot : slot - lead;
+  if (now + toa + kTxGuardUs > slot_start) return false;
+  if (!bulk_tx_.mid_burst() && (next_turn_us(now, toa) != now || now < quiet_until_us_)) return false;
+  comms::fill_bulk_test(c.transfer_id, c.offset, c.data, c.length);
+  const Result<uint64_t> sq = seq_.next();
+  if (!sq.ok()) return false;
+  frame_.header = {};
+  frame_.header.type = comms::CrosslinkType::bulk;
+  frame_.header.flags = last ? comms::kCrosslinkAckRequested : 0;
+  frame_.header.source = cfg_.own_id;
+  frame_.header.destination = bulk_tx_.peer();
+  frame_.header.sequence = sq.value();
+  const Result<size_t> n = comms::encode_crosslink(frame_, key_, txbuf_, sizeof txbuf_);
+  if (!n.ok()) return false;
+  const Result<uint32_t> r = radio_.start_tx(txbuf_, n.value());
+  if (!r.ok()) {
+    bulk_tx_.on_send_failed(now);
+    tx_failed(now);
+    return false;
+  }
+  bulk_seq_pending_ = sq.value();
+  radio_state_ = Radio::tx;
+  tx_kind_ = TxKind::bulk;
+  op_deadline_us_ = radio_.tx_deadline_us();
+  return true;
+}
+
+// ---------------------------------------------------------------- calibration sharing
+
+// A teammate's fit of our pair: adopted while our own calibrator has none
+// (the slave of a pair never calibrates; it uses the master's after a handover).
+void SbandTask::on_calibration(const comms::CrosslinkFrame& f) {
+  const comms::RangeCalibration& c = f.message.calibration;
+  ++stats_.calibrations_heard;
+  if (SbandPeerStats* p = peer_stats_mut(f.header.source)) ++p->calibrations_heard;
+  bool adopted = false;
+  if (c.peer == cfg_.own_id && c.sf == cfg_.ranging.spreading_factor && c.bw == ranging_bw_code(cfg_.ranging.bandwidth)) {
+    for (size_t i = 0; i < cfg_.member_count; ++i) {
+      const nav::RangeCalibrationStats& st = cal_[i].stats();
+      if (cfg_.members[i] != f.header.source || st.accepted != 0 || st.set_by_command != 0) continue;
+      const comms::RangeCalibrationSi si = comms::dequantise_calibration(c);
+      nav::RangeFit fit;
+      fit.a = si.a;
+      fit.b = si.b_m;
+      fit.var_a = si.sigma_a * si.sigma_a;
+      fit.var_b = si.sigma_b_m * si.sigma_b_m;
+      fit.cov_ab = si.rho * si.sigma_a * si.sigma_b_m;
+      adopted = cal_[i].set(fit);
+    }
+  }
+  if (adopted) ++stats_.calibrations_adopted;
+  LineWriter<160> w;
+  w.str("XCAL").kv("node", node_).kv("from", f.header.source).kv("peer", c.peer);
+  w.str(" scale_ppb=").i64(c.scale_ppb).str(" offset_mm=").i64(c.offset_mm).kv("samples", c.samples);
+  w.kv("adopted", adopted ? 1u : 0u);
+  console_.line(w);
+}
+
+// Our converged fits, one frame per teammate, to that teammate.
+void SbandTask::share_calibrations(uint64_t now) {
+  bool known = false;
+  const double t = gps_s(now, known);
+  if (!known) return;
+  for (size_t i = 0; i < cfg_.member_count; ++i) {
+    const nav::RangeFit& fit = cal_[i].fit();
+    // Converged: past the gate's warm-up, the offset known to a few metres.
+    if (cfg_.members[i] == cfg_.own_id || cal_[i].stats().accepted < cal_[i].config().gate_after ||
+        !(fit.var_b < kShareOffsetVarM2))
+      continue;
+    comms::RangeCalibrationSi si;
+    si.peer = cfg_.members[i];
+    si.sf = cfg_.ranging.spreading_factor;
+    si.bw = ranging_bw_code(cfg_.ranging.bandwidth);
+    si.gps_ms = static_cast<uint64_t>(t * 1000.0);
+    si.a = fit.a;
+    si.b_m = fit.b;
+    si.sigma_a = std::sqrt(fit.var_a);
+    si.sigma_b_m = std::sqrt(fit.var_b);
+    si.rho = fit.var_a > 0 && fit.var_b > 0 ? fit.cov_ab / std::sqrt(fit.var_a * fit.var_b) : 0.0;
+    const uint32_t n = cal_[i].stats().accepted;
+    si.samples = static_cast<uint16_t>(n > 0xFFFF ? 0xFFFF : n);
+    const Result<comms::RangeCalibration> q = comms::quantise_calibration(si);
+    if (!q.ok()) continue;
+    const Result<uint64_t> sq = seq_.next();
+    if (!sq.ok()) return;
+    frame_.header = {};
+    frame_.header.type = comms::CrosslinkType::range_calibration;
+    frame_.header.source = cfg_.own_id;
+    frame_.header.destination = cfg_.members[i];
+    frame_.header.sequence = sq.value();
+    frame_.message.set(q.value());
+    if (queue(frame_)) ++stats_.calibrations_sent;
+  }
 }
 
 void SbandTask::on_relay(const comms::CrosslinkFrame& f, uint64_t now) {
@@ -766,25 +963,43 @@ bool SbandTask::send_relay(uint8_t kind, const uint8_t* data, size_t len, uint64
   return true;
 }
 
-void SbandTask::tick_team(uint64_t now) {
+// What we share of ourselves: the filter's estimate with the sigmas of its
+// covariance diagonal, or (share_fixes) the latest raw fix with the
+// receiver's sigmas and the filter's model parameters.
+bool SbandTask::own_state(nav::SharedState& own, double sig[8]) const {
   const nav::OrbitEkf<float>* f = nav_.own_filter();
-  bool known = false;
-  const double t = gps_s(now, known);
-  if (f == nullptr || !f->initialised() || !known) return;  // nothing to share
-  update_env(t);
-  nav::SharedState own;
-  own.id = cfg_.own_id;
-  own.t_s = f->time_s();
-  own.r = f->position();
-  own.v = f->velocity();
-  own.params = f->params();
-  double sig[8];
+  if (f == nullptr || !f->initialised()) return false;
   for (int i = 0; i < 8; ++i) {
     const double c = static_cast<double>(f->covariance(i, i));
     sig[i] = c > 0 ? std::sqrt(c) : 0.0;
   }
+  own.id = cfg_.own_id;
+  own.params = f->params();
+  if (cfg_.share_fixes) {
+    if (!nav_.latest_fix(own)) return false;
+    own.id = cfg_.own_id;
+    own.params = f->params();
+    for (int i = 0; i < 3; ++i) {
+      sig[i] = own.pos_sigma_m;
+      sig[3 + i] = own.vel_sigma_mps;
+    }
+    return true;
+  }
+  own.t_s = f->time_s();
+  own.r = f->position();
+  own.v = f->velocity();
   own.pos_sigma_m = static_cast<float>(std::fmax(sig[0], std::fmax(sig[1], sig[2])));
   own.vel_sigma_mps = static_cast<float>(std::fmax(sig[3], std::fmax(sig[4], sig[5])));
+  return true;
+}
+
+void SbandTask::tick_team(uint64_t now) {
+  bool known = false;
+  const double t = gps_s(now, known);
+  nav::SharedState own;
+  double sig[8];
+  if (!known || !own_state(own, sig)) return;  // nothing to share
+  update_env(t);
   const nav::TeamKnowledge::Action a = team_.tick(t, own, env_);
   if (a == nav::TeamKnowledge::Action::none) return;
   if (a == nav::TeamKnowledge::Action::resend && have_last_state_) {
@@ -822,6 +1037,33 @@ void SbandTask::tick_team(uint64_t now) {
   last_share_seq_ = static_cast<uint16_t>(sq.value());
   team_.on_sent(own, last_share_seq_, t);
   ++stats_.states_sent;
+  LineWriter<160> w;
+  w.str("SHARE").kv("node", node_).kv("seq", last_share_seq_).kv("gps_ms", e.gps_ms);
+  w.kv("src", cfg_.share_fixes ? "fix" : "ekf");
+  w.kv("worst_cm", static_cast<uint64_t>(team_.worst_prediction_error_m() * 100.0)).kv("t_ms", now / 1000);
+  console_.line(w);
+}
+
+// Each teammate's position as we predict it (ECEF, at the prediction's
+// time): the simulator holds it against the truth, the ground against its
+// own orbit determination.
+void SbandTask::team_lines(uint64_t now) {
+  for (size_t i = 0; i < cfg_.member_count; ++i) {
+    const nav::TeamKnowledge::Peer* p = team_.peer(cfg_.members[i]);
+    if (cfg_.members[i] == cfg_.own_id || p == nullptr || !p->theirs.valid()) continue;
+    const double t = p->theirs.time_s();
+    const double week = std::floor(t / 604800.0);
+    const double jd = nav::julian_date_of_gps(static_cast<uint32_t>(week), t - week * 604800.0);
+    nav::Vec3 re, ve;
+    nav::eci_to_ecef(nav::gmst_rad(jd), p->theirs.position(), p->theirs.velocity(), re, ve);
+    LineWriter<192> w;
+    w.str("TEAM").kv("node", node_).kv("peer", cfg_.members[i]).kv("gps_ms", static_cast<uint64_t>(t * 1000.0));
+    w.str(" x_cm=").i64(static_cast<int64_t>(re.x * 100.0)).str(" y_cm=").i64(static_cast<int64_t>(re.y * 100.0));
+    w.str(" z_cm=").i64(static_cast<int64_t>(re.z * 100.0));
+    w.kv("age_s", static_cast<uint64_t>(t > p->theirs.origin().t_s ? t - p->theirs.origin().t_s : 0.0));
+    w.kv("tol_cm", static_cast<uint64_t>(team_.config().tolerance_m * 100.0)).kv("t_ms", now / 1000);
+    console_.line(w);
+  }
 }
 
 // ---------------------------------------------------------------- status
@@ -860,7 +1102,7 @@ bool SbandTask::crosslink_summary(uint8_t peer, comms::CrosslinkSummary& out) co
 
 void SbandTask::stats_line(uint64_t now) {
   const drivers::Sx1280Counters& c = radio_.counters();
-  LineWriter<320> w;
+  LineWriter<512> w;
   w.str("SBAND").kv("node", node_).kv("leader", leader_).kv("cycles", stats_.cycles);
   w.kv("sched_tx", stats_.schedules_sent).kv("sched_rx", stats_.schedules_heard);
   w.kv("ranges", stats_.master_results).kv("range_fail", stats_.master_failures);
@@ -868,7 +1110,16 @@ void SbandTask::stats_line(uint64_t now) {
   w.kv("rx", stats_.frames_rx).kv("rej", stats_.frames_rejected).kv("tx", stats_.frames_tx);
   w.kv("tx_fail", stats_.tx_failures).kv("acks", stats_.acks_sent).kv("states", stats_.states_sent);
   w.kv("resends", stats_.resends).kv("relays", stats_.relays_forwarded).kv("radio_err", stats_.radio_errors);
-  w.kv("busy_to", c.busy_timeouts).kv("t_ms", now / 1000);
+  w.kv("busy_to", c.busy_timeouts);
+  w.kv("bulk_ok", stats_.bulk_complete).kv("bulk_fail", stats_.bulk_failed).kv("bulk_rx", stats_.bulk_received);
+  w.kv("xcal_tx", stats_.calibrations_sent).kv("xcal_rx", stats_.calibrations_heard);
+  // Rejections by reason, only the ones that happened: rej_<reason>=n.
+  for (size_t i = 0; i < comms::kCrosslinkRejectCount; ++i) {
+    if (stats_.rejected_by_reason[i] == 0) continue;
+    w.str(" rej_").str(comms::to_string(static_cast<comms::CrosslinkReject>(i))).str("=");
+    w.u64(stats_.rejected_by_reason[i]);
+  }
+  w.kv("t_ms", now / 1000);
   console_.line(w);
 }
 

@@ -10,8 +10,10 @@
 // Between slots the radio listens (RX continuous) for crosslink frames:
 // state shares (TeamKnowledge), acks, relays (forwarded once, hop limit
 // decremented, duplicates suppressed; every new one goes to the ground
-// sink), bulk chunks (receive-and-ack to a sink) and range calibrations
-// (counted and logged only). Transmissions are queued and only started when
+// sink), bulk chunks (reassembled and acked per burst; the link test's
+// bytes checked) and range calibrations (a teammate's fit of the pair is
+// adopted while ours has none). It shares its own fits, and runs the bulk
+// link test when configured. Transmissions are queued and only started when
 // their time on air ends before the next ranging slot.
 //
 // Never blocks: every radio operation is started and the task returns,
@@ -21,6 +23,7 @@
 #include <cstdint>
 
 #include "firmware/app/console.hpp"
+#include "firmware/comms/bulk_transfer.hpp"
 #include "firmware/comms/crosslink_frame.hpp"
 #include "firmware/core/scheduler.hpp"
 #include "firmware/drivers/sx1280/sx1280.hpp"
@@ -56,6 +59,18 @@ struct SbandConfig {
   drivers::Sx1280RangingConfig ranging = drivers::sx1280_ranging_config();
   nav::TeamConfig team{};
   nav::RangeCalibrationConfig calibration{.sigma_raw_m = 3.0};
+  // Share the latest raw GPS fix instead of the filter's estimate: the
+  // baseline the thesis compares state sharing with (docs/navigation.md).
+  bool share_fixes = false;
+  uint32_t team_report_s = 60;      // TEAM lines: each teammate's prediction, for the ground and the simulator
+  uint32_t calibration_share_s = 600;  // our fit with each teammate, once converged, this often (0: never)
+  // The bulk link test: every bulk_period_s (first at bulk_first_s) a
+  // transfer of bulk_bytes to bulk_peer (0: none; 0xFF: each teammate in turn).
+  uint8_t bulk_peer = 0;
+  uint32_t bulk_bytes = 32768;
+  uint32_t bulk_period_s = 1800;
+  uint32_t bulk_first_s = 600;
+  comms::BulkSenderConfig bulk{};
 };
 
 // The duration of one ranging exchange at `rc` (two 4-byte legs, the
@@ -74,6 +89,12 @@ class SbandNavSource {
   virtual bool gps_time_s(uint64_t now_us, double& t_s) const = 0;
   // The chaser's filter, updated with ranges (only used with SbandConfig::chaser).
   virtual nav::OrbitEkf<float>* relative_filter() { return nullptr; }
+  // The latest raw GPS fix as an inertial state with its sigmas (for
+  // SbandConfig::share_fixes); false when there is none.
+  virtual bool latest_fix(nav::SharedState& out) const {
+    (void)out;
+    return false;
+  }
 
  protected:
   ~SbandNavSource() = default;
@@ -120,7 +141,9 @@ struct SbandStats {
   uint32_t frames_tx = 0, tx_failures = 0, tx_deferred = 0, tx_queue_full = 0;
   uint32_t acks_sent = 0, acks_received = 0, states_sent = 0, resends = 0, states_received = 0;
   uint32_t relays_forwarded = 0, relays_duplicate = 0, relays_to_ground = 0, relays_originated = 0;
-  uint32_t bulk_chunks = 0, calibrations_heard = 0;
+  uint32_t bulk_chunks = 0, calibrations_heard = 0, calibrations_sent = 0, calibrations_adopted = 0;
+  uint32_t bulk_sessions = 0, bulk_complete = 0, bulk_failed = 0, bulk_received = 0, quiet_deferrals = 0;
+  uint32_t rejected_by_reason[comms::kCrosslinkRejectCount] = {};
 };
 
 class SbandTask final : public core::Task, public SwarmStatusSource {
@@ -161,6 +184,8 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   // ground): invalid_argument for no such teammate or an unsound fit.
   Status set_range_fit(uint8_t peer, const nav::RangeFit& fit);
   const comms::CrosslinkReceiver& receiver() const { return rx_; }
+  const comms::BulkSender& bulk_sender() const { return bulk_tx_; }
+  const comms::BulkReceiver& bulk_receiver() const { return bulk_rx_; }
   const SbandConfig& config() const { return cfg_; }
 
  private:
@@ -170,8 +195,10 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
     uint8_t peer = 0;  // master: the slave; slave: the leader
     bool master = false;
   };
+  enum class TxKind : uint8_t { schedule, queued, bulk };
   struct TxItem {
     uint8_t len = 0;
+    bool immediate = false;  // not held for our turn (the ack that ends a bulk burst)
     uint8_t bytes[comms::kCrosslinkMaxFrame] = {};
   };
 
@@ -185,8 +212,15 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   void send_schedule(uint64_t now_us);
   void tick_team(uint64_t now_us);
   void check_leader(uint64_t now_us);
-  bool queue(const comms::CrosslinkFrame& f, bool front = false);
-  bool queue_bytes(const uint8_t* b, size_t len, bool front = false);
+  bool queue(const comms::CrosslinkFrame& f, bool front = false, bool immediate = false);
+  bool queue_bytes(const uint8_t* b, size_t len, bool front = false, bool immediate = false);
+  bool start_bulk_chunk(uint64_t now_us);
+  void tick_bulk(uint64_t now_us);
+  void on_bulk_frame(const comms::CrosslinkFrame& f, uint64_t now_us);
+  void on_calibration(const comms::CrosslinkFrame& f);
+  void share_calibrations(uint64_t now_us);
+  void team_lines(uint64_t now_us);
+  bool own_state(nav::SharedState& own, double sig[8]) const;
   bool start_tx_item(uint64_t now_us);
   void listen(uint64_t now_us);
   void start_slot(uint64_t now_us);
@@ -226,7 +260,8 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   uint64_t radio_retry_us_ = 0;
   uint64_t op_deadline_us_ = 0;
   uint8_t op_peer_ = 0;
-  bool tx_is_queue_head_ = false;
+  TxKind tx_kind_ = TxKind::queued;
+  uint64_t bulk_seq_pending_ = 0;
 
   uint8_t leader_ = 0;
   uint64_t last_schedule_us_ = 0;  // heard (or sent, when leading)
@@ -250,6 +285,16 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   };
   Seen seen_[kRelaySeen];
   size_t seen_next_ = 0;
+
+  comms::BulkSender bulk_tx_;
+  comms::BulkReceiver bulk_rx_;
+  uint64_t next_bulk_us_ = 0;
+  uint32_t bulk_count_ = 0;
+  uint32_t bulk_rotation_ = 0;  // bulk_peer 0xFF: the member index to try next
+  bool bulk_reported_ = true;
+  uint64_t quiet_until_us_ = 0;  // a teammate's bulk burst is on the air
+  uint64_t next_team_report_us_ = 0;
+  uint64_t next_cal_share_us_ = 0;
 
   nav::ForceEnv env_{};
   double env_time_s_ = -1e18;

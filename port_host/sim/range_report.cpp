@@ -11,6 +11,12 @@
 
 namespace swarmsat::sim {
 
+double Simulator::truth_distance_m(const Node& a, size_t b, uint64_t t_us) const {
+  const orbit::Vec3 p = rf_->position_of(a.index, t_us), q = rf_->position_of(b, t_us);
+  const double dx = p.x - q.x, dy = p.y - q.y, dz = p.z - q.z;
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
 // The node whose satellite_id (config) is `id`, or -1.
 int Simulator::node_of_satellite(uint32_t id) const {
   for (const auto& np : nodes_) {
@@ -26,9 +32,12 @@ void Simulator::range_report(Node& n, std::map<std::string, std::string> f) {
   const int peer = node_of_satellite(static_cast<uint32_t>(std::stoul(f["peer"])));
   if (peer < 0) return;
   const uint64_t t_us = std::stoull(f["t_ms"]) * 1000;  // a bad field throws: the caller logs it
-  const orbit::Vec3 a = rf_->position_of(n.index, t_us), b = rf_->position_of(static_cast<size_t>(peer), t_us);
-  const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-  const double truth = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const double truth = truth_distance_m(n, static_cast<size_t>(peer), t_us);
+  n.range_attempts.push_back({truth, f.count("fail") == 0});
+  if (f.count("fail") != 0) {  // the exchange failed: no distance
+    ++n.sum.range_failures;
+    return;
+  }
   auto metres = [&](const char* k) { return static_cast<double>(std::stoll(f[k].empty() ? "0" : f[k])) / 1000.0; };
   const double raw_err = metres("mm") - truth, cal_err = metres("cal_mm") - truth;
   NodeSummary& s = n.sum;

@@ -117,6 +117,24 @@ struct Simulator::Node {
     double truth_m, raw_err_m, cal_err_m;
   };
   std::vector<RangeSample> range_samples;  // one per RANGE line, for the summary plot
+  struct AttemptSample {
+    double dist_m;
+    bool ok;
+  };
+  std::vector<AttemptSample> range_attempts;  // every exchange this node ran as master
+  struct BulkSample {
+    double t_s, dist_m, goodput_bps;
+    bool ok;
+  };
+  std::vector<BulkSample> bulk_samples;  // one per BULKTX line
+  struct TeamSample {
+    double t_s;
+    size_t peer;
+    double err_m;
+  };
+  std::vector<TeamSample> team_samples;  // one per TEAM line: this node's prediction of `peer`
+  double team_tol_m = 0;
+  double first_share_s = -1, last_share_s = -1;
   double range_first_t_s = 0;
   // the power model (scenario "power"): battery, solar input, loads
   std::unique_ptr<power::PowerModel> power;

@@ -625,6 +625,7 @@ const SimSummary& Simulator::run() {
   write_power_plot();
   write_nav_plot();
   write_range_plot();
+  write_swarm_plot();
   write_flash_images();
   summary_.scenario = scenario_.name;
   summary_.seed = scenario_.seed;

@@ -48,8 +48,9 @@ struct SimOptions {
 // Mean, RMS and maximum of a series, accumulated one value at a time.
 struct RunningStats {
   uint64_t n = 0;
-  double sum = 0, sum_sq = 0, max = 0;
+  double sum = 0, sum_sq = 0, max = 0, min = 0;
   void add(double v) {
+    if (n == 0 || v < min) min = v;
     ++n;
     sum += v;
     sum_sq += v * v;
@@ -96,6 +97,17 @@ struct NodeSummary {
   // errors, uncalibrated and calibrated, and calibrated after an hour.
   uint64_t ranges = 0;
   RunningStats range_raw_err_m, range_cal_err_m, range_cal_conv_err_m;
+  // The swarm (swarm_report.cpp): exchanges that failed (RANGE fail=), the
+  // bulk link test as the sender saw it (BULKTX) and the receiver (BULK),
+  // each teammate's prediction of others (TEAM) against their truth, and
+  // this satellite's state broadcasts (SHARE).
+  uint64_t range_failures = 0;
+  uint64_t bulk_sessions = 0, bulk_complete = 0, bulk_received = 0, bulk_data_errors = 0;
+  RunningStats bulk_goodput_bps, bulk_goodput_10km_bps, bulk_raw_fraction;  // complete sessions
+  uint64_t team_predictions = 0, team_within_tol = 0, team_within_2tol = 0;
+  RunningStats team_pred_err_m;
+  uint64_t state_broadcasts = 0;
+  double state_broadcast_interval_s = 0;  // mean, first to last broadcast
   // With a power model: the battery over the run, and brown-outs.
   bool has_power = false;
   double battery_v_min = 0, battery_v_end = 0, soc_end = 0;
@@ -173,6 +185,9 @@ class Simulator {
   void range_report(Node& n, std::map<std::string, std::string> fields);
   int node_of_satellite(uint32_t id) const;
   void write_range_plot() const;
+  void swarm_report(Node& n, const std::string& word, std::map<std::string, std::string> fields);
+  double truth_distance_m(const Node& a, size_t b, uint64_t t_us) const;
+  void write_swarm_plot() const;
   void deliver_rf();
   static uint64_t fault_us(const Fault& f);
   void apply_faults();

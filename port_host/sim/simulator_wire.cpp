@@ -483,6 +483,12 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
     } catch (const std::exception&) {
       log(n, "range", "unreadable RANGE line");
     }
+  } else if (word == "BULKTX" || word == "BULK" || word == "TEAM" || word == "SHARE") {
+    try {
+      swarm_report(n, word, fields(line));
+    } catch (const std::exception&) {
+      log(n, "swarm", "unreadable " + word + " line");
+    }
   } else if (word == "NAV") {
     try {
       nav_report(n, fields(line));

@@ -103,6 +103,28 @@ std::string format_summary(const SimSummary& s) {
                     n.range_cal_err_m.rms(), n.range_cal_conv_err_m.rms());
       o << buf;
     }
+  for (const NodeSummary& n : s.nodes) {
+    if (n.bulk_sessions) {
+      std::snprintf(buf, sizeof(buf),
+                    "%-12s bulk link test: %llu sessions, %llu complete, goodput %.1f kb/s mean (%.1f within 10 km, "
+                    "%llu sessions), %.0f%% of the raw LoRa rate\n",
+                    n.name.c_str(), static_cast<unsigned long long>(n.bulk_sessions),
+                    static_cast<unsigned long long>(n.bulk_complete), n.bulk_goodput_bps.mean() / 1000.0,
+                    n.bulk_goodput_10km_bps.mean() / 1000.0, static_cast<unsigned long long>(n.bulk_goodput_10km_bps.n),
+                    100.0 * n.bulk_raw_fraction.mean());
+      o << buf;
+    }
+    if (n.team_predictions || n.state_broadcasts) {
+      const double k = n.team_predictions ? 100.0 / static_cast<double>(n.team_predictions) : 0.0;
+      std::snprintf(buf, sizeof(buf),
+                    "%-12s team knowledge: %llu state broadcasts, one every %.0f s; its predictions of teammates %.1f m "
+                    "RMS, %.1f%% within the tolerance, %.1f%% within twice it\n",
+                    n.name.c_str(), static_cast<unsigned long long>(n.state_broadcasts), n.state_broadcast_interval_s,
+                    n.team_pred_err_m.rms(), k * static_cast<double>(n.team_within_tol),
+                    k * static_cast<double>(n.team_within_2tol));
+      o << buf;
+    }
+  }
   for (const StationSummary& st : s.stations) {
     std::string from;
     for (const auto& [name, count] : st.heard_from)
@@ -189,6 +211,35 @@ std::string summary_json(const SimSummary& s) {
       jn["range_cal_err_rms_m"] = n.range_cal_err_m.rms();
       jn["range_cal_conv_err_rms_m"] = n.range_cal_conv_err_m.rms();
       jn["range_cal_conv_err_max_m"] = n.range_cal_conv_err_m.max;
+    }
+    if (n.ranges || n.range_failures) {
+      jn["range_failures"] = n.range_failures;
+      jn["range_success_pct"] = 100.0 * static_cast<double>(n.ranges) / static_cast<double>(n.ranges + n.range_failures);
+    }
+    if (n.bulk_sessions) {
+      jn["bulk_sessions"] = n.bulk_sessions;
+      jn["bulk_complete"] = n.bulk_complete;
+      jn["bulk_goodput_mean_bps"] = n.bulk_goodput_bps.mean();
+      jn["bulk_goodput_min_bps"] = n.bulk_goodput_bps.n ? n.bulk_goodput_bps.min : 0.0;
+      jn["bulk_goodput_10km_sessions"] = n.bulk_goodput_10km_bps.n;
+      jn["bulk_goodput_10km_min_bps"] = n.bulk_goodput_10km_bps.n ? n.bulk_goodput_10km_bps.min : 0.0;
+      jn["bulk_raw_fraction_mean"] = n.bulk_raw_fraction.mean();
+    }
+    if (n.bulk_received) {
+      jn["bulk_received"] = n.bulk_received;
+      jn["bulk_data_errors"] = n.bulk_data_errors;
+    }
+    if (n.team_predictions) {
+      jn["team_predictions"] = n.team_predictions;
+      jn["team_pred_err_rms_m"] = n.team_pred_err_m.rms();
+      jn["team_pred_err_max_m"] = n.team_pred_err_m.max;
+      jn["team_within_tol_pct"] = 100.0 * static_cast<double>(n.team_within_tol) / static_cast<double>(n.team_predictions);
+      jn["team_within_2tol_pct"] =
+          100.0 * static_cast<double>(n.team_within_2tol) / static_cast<double>(n.team_predictions);
+    }
+    if (n.state_broadcasts) {
+      jn["state_broadcasts"] = n.state_broadcasts;
+      jn["state_broadcast_interval_s"] = n.state_broadcast_interval_s;
     }
     if (n.has_power) {
       jn["battery_v_end"] = n.battery_v_end;
