@@ -45,6 +45,14 @@ static_assert(kCommandStoreBlocks * NvmStorage::kEraseSize == 16384,
 static_assert(pycubed::kRadio1Wiring.spi.clock_hz <= 10000000, "SX1276 SPI runs at 10 MHz at most");
 static_assert(pycubed::kRadio1Wiring.dio0_extint < regs::eic::kLines);
 
+// Radio 2 (pycubed::kRadio2Wiring): the S-band SX1280 on the same bus. Its own
+// EIC line (so its edges never look like DIO0's) and the bit the host board
+// raises for its DIO1 (hal/wire/board_map.hpp kEventSbandDio1).
+static_assert(pycubed::kRadio2Wiring.spi.clock_hz <= 18000000, "SX1280 SPI runs at 18 MHz at most");
+static_assert(pycubed::kRadio2Wiring.dio1_extint < regs::eic::kLines);
+static_assert(pycubed::kRadio2Wiring.dio1_extint != pycubed::kRadio1Wiring.dio0_extint);
+static_assert(kEventSbandDio1 == (1u << 3), "the host board's S-band DIO1 bit");
+
 // The GPS UART: the SERCOM5_n_Handler names below, and the bit the host
 // board raises for its GPS UART (hal/wire/board_map.hpp kEventGpsRx).
 static_assert(pycubed::kGpsWiring.sercom.index == 5 && pycubed::kGpsWiring.sercom.irq_first == 66,
@@ -111,6 +119,9 @@ PyCubedBoard::PyCubedBoard()
       uhf_(radio_spi_, reg<regs::Port>(regs::kPort.base), eic_, pycubed::kRadio1Wiring, kEventUhfDio0,
            delay_on(timebase_)),
       uhf_pins_{uhf_.spi(), uhf_.reset(), uhf_.dio0()},
+      sband_(radio_spi_, reg<regs::Port>(regs::kPort.base), eic_, pycubed::kRadio2Wiring, kEventSbandDio1,
+             delay_on(timebase_)),
+      sband_pins_{sband_.spi(), sband_.reset(), sband_.busy(), sband_.dio1()},
       log_flash_(reg<regs::Qspi>(pycubed::kLogFlashQspi.base), reg<regs::Port>(regs::kPort.base),
                  pycubed::kLogFlashWiring, clocks_.cpu_hz, delay_on(timebase_)),
       gps_enable_(reg<regs::Port>(regs::kPort.base), pycubed::kGpsEnable, delay_on(timebase_), sleep_),
@@ -172,15 +183,18 @@ void PyCubedBoard::start_drivers() {
 }
 
 // The shared SPI bus of both radios and the SD card (SERCOM2, PA12-PA14) and
-// the UHF radio on it. Order: radio power (EN_RF) and its power-up wait, every
-// chip select high, then the pads and the SERCOM. The SX1276 itself (reset
-// pulse, RegVersion, DIO0 as a rising edge) is brought up by the App's driver.
+// the two radios on it. Order: radio power (EN_RF) and its power-up wait, every
+// chip select high, then the pads and the SERCOM. The chips themselves are
+// brought up by the App's drivers: the SX1276 (reset pulse, RegVersion, DIO0
+// as a rising edge) and the SX1280 (reset pulse, BUSY low, version string,
+// DIO1 as a rising edge).
 void PyCubedBoard::start_radio_bus() {
   regs::Mclk& mclk = reg<regs::Mclk>(regs::kMclkBase);
   regs::Gclk& gclk = reg<regs::Gclk>(regs::kGclkBase);
   regs::Port& port = reg<regs::Port>(regs::kPort.base);
 
   status_.uhf = uhf_.init();
+  status_.sband = sband_.init();  // EN_RF again (already on and waited for), then CS PB09
   const hal::Status parked = park_chip_selects(port, pycubed::kSpiChipSelects, pycubed::kSpiChipSelectCount);
 
   static_assert(pycubed::kSpiSercom.apb == regs::ApbBus::b, "SERCOM2 is on APB B");
@@ -188,12 +202,14 @@ void PyCubedBoard::start_radio_bus() {
   if (status_.radio_bus == hal::Status::ok) status_.radio_bus = radio_spi_.init(pycubed::kRadio1Spi);
   if (status_.radio_bus == hal::Status::ok) status_.radio_bus = parked;
 
-  // DIO0's EIC line: the driver enables the line itself (configure_line);
-  // the NVIC entry is the board's. Pending state from a bootloader is stale.
-  if (status_.eic == hal::Status::ok && status_.uhf == hal::Status::ok) {
-    regs::Nvic& nvic = reg<regs::Nvic>(regs::kNvicBase);
-    regs::nvic_enable(nvic, regs::kEic.irq_first + pycubed::kRadio1Dio0Extint, kPriorityEic);
-  }
+  // DIO0's and DIO1's EIC lines: the drivers enable the lines themselves
+  // (configure_line); the NVIC entries are the board's. Pending state from a
+  // bootloader is stale.
+  regs::Nvic& nvic = reg<regs::Nvic>(regs::kNvicBase);
+  if (status_.eic == hal::Status::ok && status_.uhf == hal::Status::ok)
+    regs::nvic_enable(nvic, regs::kEic.irq_first + pycubed::kRadio1Wiring.dio0_extint, kPriorityEic);
+  if (status_.eic == hal::Status::ok && status_.sband == hal::Status::ok)
+    regs::nvic_enable(nvic, regs::kEic.irq_first + pycubed::kRadio2Wiring.dio1_extint, kPriorityEic);
 }
 
 // The I2C bus (SERCOM4, PB12 SDA, PB13 SCL) from the 48 MHz generator, at
@@ -267,6 +283,10 @@ app::Board PyCubedBoard::board() {
       // The GPS UART once SERCOM5 runs with its interrupts: the nav task then
       // reads the receiver's bytes from the ring (none while EN_GPS is low).
       .gps_uart = status_.gps_uart == hal::Status::ok ? &gps_uart_.uart() : nullptr,
+      // The S-band radio as soon as its pins exist, as the UHF radio: a dead
+      // bus or chip then shows in the S-band task's init failures and the
+      // driver's counters (busy_timeouts, bad_status), not as an absent task.
+      .sband = status_.sband == hal::Status::ok ? &sband_pins_ : nullptr,
   };
 }
 

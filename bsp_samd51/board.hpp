@@ -10,6 +10,9 @@
 //   console      DiscardUart: PyCubed has no debug UART (see README)
 //   uhf          UhfRadio: radio 1 (SX1276) on SERCOM2 at 8 MHz, CS PB30,
 //                NRESET PB00, DIO0 PB05 = EXTINT5 (wake-up bit kEventUhfDio0)
+//   sband        SbandRadio: radio 2 (SX1280) on the same bus and clock, CS
+//                PB09, NRESET PB14, BUSY PB07 (input, bounded level waits),
+//                DIO1 PB06 = EXTINT6 (wake-up bit kEventSbandDio1)
 //   solar_adc    SamdAdcChannel: ADC0 AIN7 (PA07, L1PROG charger current)
 //   dosimeter    SercomI2c: SERCOM4 (PB12 SDA, PB13 SCL) at 100 kHz, the
 //                ADS122C04 at 0x40 (an assumption, docs/dosimeter.md)
@@ -39,6 +42,7 @@
 #include "bsp_samd51/drivers/port_gpio.hpp"
 #include "bsp_samd51/drivers/reset_cause.hpp"
 #include "bsp_samd51/drivers/rtc_sleep.hpp"
+#include "bsp_samd51/drivers/sband_radio.hpp"
 #include "bsp_samd51/drivers/sercom_i2c.hpp"
 #include "bsp_samd51/drivers/sercom_spi.hpp"
 #include "bsp_samd51/drivers/timebase.hpp"
@@ -55,8 +59,10 @@ inline constexpr uint32_t kBatteryDividerMilli = 3873;
 inline constexpr hal::EventMask kEventConsoleRx = 1u << 0;
 inline constexpr hal::EventMask kEventUhfDio0 = 1u << 1;  // radio 1 DIO0 rising (EIC line 5)
 inline constexpr hal::EventMask kEventGpsRx = 1u << 2;    // GPS bytes waiting (SERCOM5 RXC)
+inline constexpr hal::EventMask kEventSbandDio1 = 1u << 3;  // radio 2 DIO1 rising (EIC line 6)
 static_assert((kEventConsoleRx & kEventUhfDio0) == 0 && ((kEventConsoleRx | kEventUhfDio0) & kEventGpsRx) == 0);
-static_assert(((kEventConsoleRx | kEventUhfDio0 | kEventGpsRx) & hal::kEventShutdown) == 0);
+static_assert(((kEventConsoleRx | kEventUhfDio0 | kEventGpsRx) & kEventSbandDio1) == 0);
+static_assert(((kEventConsoleRx | kEventUhfDio0 | kEventGpsRx | kEventSbandDio1) & hal::kEventShutdown) == 0);
 
 // What the bring-up did, for the boot report and telemetry.
 struct BoardStatus {
@@ -69,6 +75,7 @@ struct BoardStatus {
   hal::Status i2c = hal::Status::not_supported;        // SERCOM4 I2C master
   hal::Status radio_bus = hal::Status::not_supported;  // SERCOM2 SPI, chip selects parked
   hal::Status uhf = hal::Status::not_supported;        // power, CS (the chip is the App's)
+  hal::Status sband = hal::Status::not_supported;      // radio 2: power, CS (the chip is the App's)
   hal::Status command_store = hal::Status::not_supported;  // its region is two erase blocks
   hal::Status log_flash = hal::Status::not_supported;  // QSPI up and the NOR flash answered its probe
   hal::Status gps_enable = hal::Status::not_supported;  // EN_GPS driven low (GPS off until a mode wants it)
@@ -121,6 +128,8 @@ class PyCubedBoard {
   SercomSpiBus radio_spi_;
   UhfRadio uhf_;
   app::UhfRadioPins uhf_pins_;
+  SbandRadio sband_;
+  app::SbandRadioPins sband_pins_;
   LogFlash log_flash_;
   GpsPowerSwitch gps_enable_;
   GpsUart gps_uart_;

@@ -10,6 +10,7 @@
 #include "bsp_samd51/drivers/log_flash.hpp"
 #include "bsp_samd51/drivers/port_gpio.hpp"
 #include "bsp_samd51/drivers/qspi_spi.hpp"
+#include "bsp_samd51/drivers/sband_radio.hpp"
 #include "bsp_samd51/drivers/sercom_i2c.hpp"
 #include "bsp_samd51/drivers/sercom_spi.hpp"
 #include "bsp_samd51/drivers/sercom_usart.hpp"
@@ -69,6 +70,21 @@ inline constexpr size_t kSpiChipSelectCount = sizeof(kSpiChipSelects) / sizeof(k
 // shared bus, powered through EN_RF, DIO0 on EXTINT5.
 inline constexpr UhfRadioWiring kRadio1Wiring{kRadio1Cs,   kRadio1Reset, kRadio1Dio0, kRadio1Dio0Extint,
                                               kRadio1Spi,  kEnableRf,    kEnableRfOn, kRfPowerUpUs};
+
+// SPI of radio 2: mode 0, MSB first; the SX1280 allows 18 MHz (hardware-facts
+// §1.1). The same 8 MHz as radio 1 (BAUD 2 from 48 MHz): both radios then use
+// one bus configuration, so switching between them never disables the SERCOM
+// to change BAUD, and a DFLL up to 25 % fast stays far below either limit.
+inline constexpr SpiConfig kRadio2Spi = kRadio1Spi;
+
+// Radio 2 as the flight board composes it (board.cpp): the S-band SX1280 on
+// the shared bus, DIO1 on EXTINT6, BUSY a plain input (no EIC line: the
+// driver waits for its level, bounded). Its supply is taken to be the same
+// EN_RF switch as radio 1's (UNVERIFIED: which rails EN_RF switches); radio 1
+// has already waited kRfPowerUpUs after it at boot, and the SX1280 driver's
+// own reset waits (bounded) for BUSY to fall, so no second wait here.
+inline constexpr SbandRadioWiring kRadio2Wiring{kRadio2Cs,         kRadio2Reset, kRadio2Busy, kRadio2Dio1,
+                                                kRadio2Dio1Extint, kRadio2Spi,   kEnableRf,   kEnableRfOn, 0};
 
 // --- Flight-log flash: a W25Q80DV (1 MiB, 4 KiB sectors, 256 B pages, JEDEC
 // EF 40 14) on the QSPI pins (v04/v05; CircuitPython keeps its filesystem
