@@ -75,8 +75,8 @@ struct Board {
   hal::Uart* gps_uart = nullptr;
   // The S-band radio (SX1280) for the S-band task (docs/sband.md). Absent:
   // no crosslink and no ranging. The host and QEMU simulation boards compose
-  // it (the simulator's "sx1280" device answers there); the flight board
-  // leaves it null until its SERCOM is composed.
+  // it (the simulator's "sx1280" device answers there), and so does the
+  // flight board (radio 2 on the shared SERCOM2 bus, bsp_samd51/README.md).
   const SbandRadioPins* sband = nullptr;
 };
 
