@@ -9,8 +9,7 @@ namespace swarmsat::app {
 class Console {
  public:
   explicit Console(hal::Uart& uart) : uart_(uart) {}
-  template <size_t N>
-  void line(LineWriter<N>& w) {
+  void line(LineBuffer& w) {
     w.ch('\n');
     if (uart_.write(w.data(), w.size()) != hal::Status::ok) ++dropped_;
   }

@@ -1,58 +1,28 @@
 // Builds short text lines (console, heartbeat) into a fixed buffer without
 // printf: a full buffer truncates and remembers it did.
+//
+// The formatting lives out of line in LineBuffer (line_writer.cpp), so a
+// line of twenty fields costs twenty calls, not twenty inlined copies of the
+// number formatting: on the M4F that was kilobytes per reporting function.
 #pragma once
 #include <cstddef>
 #include <cstdint>
 
 namespace swarmsat {
 
-template <size_t N>
-class LineWriter {
+class LineBuffer {
  public:
-  LineWriter& str(const char* s) {
-    while (s && *s) put(*s++);
-    return *this;
-  }
-  LineWriter& ch(char c) {
-    put(c);
-    return *this;
-  }
-  LineWriter& u64(uint64_t v) {
-    char tmp[20];
-    int n = 0;
-    do {
-      tmp[n++] = static_cast<char>('0' + v % 10);
-      v /= 10;
-    } while (v);
-    while (n) put(tmp[--n]);
-    return *this;
-  }
-  LineWriter& i64(int64_t v) {
-    if (v < 0) {
-      put('-');
-      return u64(static_cast<uint64_t>(-(v + 1)) + 1);
-    }
-    return u64(static_cast<uint64_t>(v));
-  }
+  LineBuffer(const LineBuffer&) = delete;
+  LineBuffer& operator=(const LineBuffer&) = delete;
+
+  LineBuffer& str(const char* s);
+  LineBuffer& ch(char c);
+  LineBuffer& u64(uint64_t v);
+  LineBuffer& i64(int64_t v);
   // value / 10^decimals printed with that many decimals, e.g. fixed(7605, 3) -> "7.605".
-  LineWriter& fixed(int64_t value, int decimals) {
-    if (decimals < 0) decimals = 0;
-    if (decimals > 18) decimals = 18;
-    uint64_t scale = 1;
-    for (int i = 0; i < decimals; ++i) scale *= 10;
-    const uint64_t mag =
-        value < 0 ? static_cast<uint64_t>(-(value + 1)) + 1 : static_cast<uint64_t>(value);
-    if (value < 0) put('-');
-    u64(mag / scale);
-    if (decimals > 0) {
-      put('.');
-      const uint64_t frac = mag % scale;
-      for (uint64_t d = scale / 10; d > 0; d /= 10) put(static_cast<char>('0' + (frac / d) % 10));
-    }
-    return *this;
-  }
-  LineWriter& kv(const char* key, uint64_t v) { return ch(' ').str(key).ch('=').u64(v); }
-  LineWriter& kv(const char* key, const char* v) { return ch(' ').str(key).ch('=').str(v); }
+  LineBuffer& fixed(int64_t value, int decimals);
+  LineBuffer& kv(const char* key, uint64_t v);
+  LineBuffer& kv(const char* key, const char* v);
 
   const uint8_t* data() const { return reinterpret_cast<const uint8_t*>(buf_); }
   size_t size() const { return len_; }
@@ -62,17 +32,25 @@ class LineWriter {
     truncated_ = false;
   }
 
+ protected:
+  LineBuffer(char* buf, size_t cap) : buf_(buf), cap_(cap) {}
+  ~LineBuffer() = default;
+
  private:
-  void put(char c) {
-    if (len_ < N) {
-      buf_[len_++] = c;
-    } else {
-      truncated_ = true;
-    }
-  }
-  char buf_[N] = {};
+  void put(char c);
+  char* buf_;
+  size_t cap_;
   size_t len_ = 0;
   bool truncated_ = false;
+};
+
+template <size_t N>
+class LineWriter final : public LineBuffer {
+ public:
+  LineWriter() : LineBuffer(storage_, N) {}
+
+ private:
+  char storage_[N] = {};
 };
 
 }  // namespace swarmsat
