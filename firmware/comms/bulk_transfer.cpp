@@ -86,12 +86,14 @@ void BulkSender::on_ack(uint64_t acked_sequence, uint32_t received, uint64_t now
     ours = ours || s == acked_sequence;
     if (got) acked_[burst_[j] / 8] = static_cast<uint8_t>(acked_[burst_[j] / 8] | (1u << (burst_[j] % 8)));
   }
-  if (!ours) return;  // an ack of something else (or of an older burst)
-  silent_ = 0;
+  // The bitmap of any ack from the peer tells what arrived (it is its replay
+  // window); only the ack of the burst's own end starts the next burst.
   if (acked_bytes() >= total_) {
     finish(BulkState::complete, now_us);
     return;
   }
+  if (!ours) return;
+  silent_ = 0;
   state_ = BulkState::sending;
   plan_burst();
 }

@@ -759,13 +759,22 @@ void SbandTask::on_frame(const uint8_t* buf, size_t len, float rssi, uint64_t no
 void SbandTask::on_bulk_frame(const comms::CrosslinkFrame& f, uint64_t now) {
   ++stats_.bulk_chunks;
   if (relay_sink_ != nullptr) relay_sink_->on_bulk_chunk(f.message.bulk, f.header.source, now);
-  if (bulk_rx_.on_chunk(f.message.bulk, f.header.source, now) != comms::BulkChunkVerdict::complete) return;
+  comms::BulkReceiver* rx = nullptr;
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (cfg_.members[i] == f.header.source) rx = &bulk_rx_[i];
+  if (rx == nullptr || rx->on_chunk(f.message.bulk, f.header.source, now) != comms::BulkChunkVerdict::complete) return;
   ++stats_.bulk_received;
   LineWriter<192> w;
-  w.str("BULK").kv("node", node_).kv("from", bulk_rx_.from()).kv("id", bulk_rx_.id()).kv("bytes", bulk_rx_.bytes());
-  w.kv("chunks", bulk_rx_.chunks()).kv("dup", bulk_rx_.duplicates()).kv("errors", bulk_rx_.data_errors());
-  w.kv("dur_ms", (bulk_rx_.last_us() - bulk_rx_.first_us()) / 1000).kv("t_ms", now / 1000);
+  w.str("BULK").kv("node", node_).kv("from", rx->from()).kv("id", rx->id()).kv("bytes", rx->bytes());
+  w.kv("chunks", rx->chunks()).kv("dup", rx->duplicates()).kv("errors", rx->data_errors());
+  w.kv("dur_ms", (rx->last_us() - rx->first_us()) / 1000).kv("t_ms", now / 1000);
   console_.line(w);
+}
+
+const comms::BulkReceiver* SbandTask::bulk_receiver(uint8_t from) const {
+  for (size_t i = 0; i < cfg_.member_count; ++i)
+    if (cfg_.members[i] == from && from != cfg_.own_id) return &bulk_rx_[i];
+  return nullptr;
 }
 
 // Starts the link test when due, reports a session that ended.

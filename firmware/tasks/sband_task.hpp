@@ -185,7 +185,8 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   Status set_range_fit(uint8_t peer, const nav::RangeFit& fit);
   const comms::CrosslinkReceiver& receiver() const { return rx_; }
   const comms::BulkSender& bulk_sender() const { return bulk_tx_; }
-  const comms::BulkReceiver& bulk_receiver() const { return bulk_rx_; }
+  // The receiving session from a teammate (nullptr: not a teammate).
+  const comms::BulkReceiver* bulk_receiver(uint8_t from) const;
   const SbandConfig& config() const { return cfg_; }
 
  private:
@@ -287,7 +288,7 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   size_t seen_next_ = 0;
 
   comms::BulkSender bulk_tx_;
-  comms::BulkReceiver bulk_rx_;
+  comms::BulkReceiver bulk_rx_[kSbandMaxMembers];  // by member index: senders' sessions may interleave
   uint64_t next_bulk_us_ = 0;
   uint32_t bulk_count_ = 0;
   uint32_t bulk_rotation_ = 0;  // bulk_peer 0xFF: the member index to try next

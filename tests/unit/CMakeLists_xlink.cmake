@@ -14,3 +14,6 @@ swarmsat_unit_test(test_crosslink_frame SOURCES ${SWARMSAT_XLINK_SOURCES})
 target_compile_options(test_crosslink_frame PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                        -fno-sanitize-recover=undefined)
 target_link_options(test_crosslink_frame PRIVATE -fsanitize=address,undefined)
+# The bulk transfer's bookkeeping (sender bursts and bitmap acks, receiver
+# reassembly and the link test's bytes), without a radio.
+swarmsat_unit_test(test_bulk_transfer LIBS swarmsat_firmware)

@@ -435,6 +435,12 @@ class SbandTest : public ::testing::Test {
       orbits.step_to(kT0 + clock.now_us() / 1e6);
     }
   }
+  // One configuration per satellite (members and own id are filled in).
+  void make_each(const std::vector<tasks::SbandConfig>& cfgs) {
+    orbits.init(cfgs.size(), kT0);
+    for (size_t i = 0; i < cfgs.size(); ++i)
+      sats.push_back(std::make_unique<Sat>(channel, clock, orbits, i, cfgs.size(), unit(100 + i), cfgs[i]));
+  }
   Sat& sat(size_t i) { return *sats[i]; }
   // Signs `f` with `key` and has satellite i's model receive it as soon as it listens.
   void inject(size_t i, const comms::CrosslinkFrame& f, comms::KeyRef key) {
@@ -590,6 +596,63 @@ TEST_F(SbandTest, CalibrationConvergesToTheInjectedAffineError) {
   EXPECT_NEAR(last.reference_mm / 1000.0, channel.answers.back().distance_m, 1.0);
   // The GPS filter is not coupled to ranges.
   EXPECT_EQ(sat(0).task.stats().relative_updates, 0u);
+  // The fit is shared with the teammate (every 10 min once converged), which
+  // never ranges as master itself and so adopts it for the pair.
+  EXPECT_GE(sat(0).task.stats().calibrations_sent, 1u);
+  EXPECT_EQ(sat(1).task.stats().calibrations_adopted, 1u);
+  const nav::RangeCalibrator* theirs = sat(1).task.calibrator(0x3A);
+  ASSERT_NE(theirs, nullptr);
+  EXPECT_NEAR(theirs->fit().a, 1.0 / scale, 5e-4);
+  EXPECT_NEAR(theirs->fit().b, -offset / scale, 6.0);
+  EXPECT_GT(theirs->fit().var_b, 0.0);
+  EXPECT_EQ(sat(1).lines("XCAL node=petrie from=58 peer=59").size(), sat(0).task.stats().calibrations_sent);
+}
+
+// The bulk link test: littlefoot sends 8 KiB to petrie in bursts between the
+// ranging windows; the ranging goes on, cera (which hears the bursts) keeps
+// off the air meanwhile, and petrie gets every byte right.
+TEST_F(SbandTest, BulkLinkTestDeliversEveryByteBetweenTheRangingWindows) {
+  tasks::SbandConfig lf, other;
+  lf.bulk_peer = 0x3B;
+  lf.bulk_bytes = 8192;
+  lf.bulk_first_s = 3;
+  lf.bulk_period_s = 10;
+  make_each({lf, other, other});
+  run_until(25'000'000);
+  const auto tx = sat(0).lines("BULKTX node=littlefoot peer=59");
+  ASSERT_GE(tx.size(), 2u);
+  for (const std::string& l : tx) {
+    EXPECT_NE(l.find("result=complete bytes=8192 total=8192"), std::string::npos) << l;
+    // 8192 bytes at 50 kb/s or better: at most 1.31 s (a session also waits for a ranging window to end).
+    const size_t at = l.find("dur_ms=");
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_LE(std::stoul(l.substr(at + 7)), 1310u) << l;
+  }
+  const auto rx = sat(1).lines("BULK node=petrie from=58");
+  ASSERT_EQ(rx.size(), tx.size());
+  for (const std::string& l : rx) EXPECT_NE(l.find("bytes=8192 chunks=39 dup=0 errors=0"), std::string::npos) << l;
+  EXPECT_EQ(sat(1).task.stats().bulk_received, tx.size());
+  // Every chunk was acked by the bitmap of its burst's end: none resent.
+  EXPECT_EQ(sat(0).task.bulk_sender().chunks_resent(), 0u);
+  // The ranging went on: every exchange of the run answered.
+  EXPECT_EQ(sat(0).task.stats().master_failures, 0u);
+  EXPECT_GE(sat(0).task.stats().master_results, 8u);
+  // Cera heard the chunks for petrie and was never on the air during a burst.
+  EXPECT_GE(sat(2).task.stats().rejected_by_reason[static_cast<size_t>(comms::CrosslinkReject::not_for_us)], 39u);
+  auto end_of = [&](int from, uint64_t start) {
+    for (const OnAir& a : channel.air)
+      if (a.from == from && a.start_us == start && !a.ranging) return a.end_us;
+    return start;
+  };
+  int chunks = 0;
+  for (const auto& g : channel.frames) {
+    if (g.from != 0 || g.bytes.size() < 2 || g.bytes[1] != static_cast<uint8_t>(comms::CrosslinkType::bulk)) continue;
+    ++chunks;
+    const uint64_t g_end = end_of(0, g.start_us);
+    for (const auto& f : channel.frames)
+      if (f.from != 0) EXPECT_FALSE(f.start_us < g_end && g.start_us < end_of(f.from, f.start_us)) << "a frame over a chunk";
+  }
+  EXPECT_EQ(chunks, static_cast<int>(39 * tx.size()));
 }
 
 TEST_F(SbandTest, NoStatesNoCalibration) {
