@@ -59,6 +59,18 @@ if(SWARMSAT_AN386_ELF)
     CHECKS "qemu1:heartbeats:GE:30" "qemu1:exit_code:EQ:0" "qemu1:clean_shutdown:EQ:ON"
            "*:exit_code:EQ:0" "*:tasks.health.overruns:EQ:0")
   set_tests_properties(sim_qemu_trio PROPERTIES TIMEOUT 600)
+  # Issue 7 with the M4F image: the V-R3x swarm shortened to 40 min, petrie
+  # under QEMU: ranged every 5 s by littlefoot, the bulk link test's
+  # receiver (every byte checked on the image), sharing states both ways.
+  swarmsat_sim_test(sim_qemu_swarm SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/qemu_swarm.json
+    ARGS --qemu-elf ${SWARMSAT_AN386_ELF}
+    CHECKS "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON" "littlefoot:ranges:GE:900" "littlefoot:range_failures:EQ:0"
+           "petrie:sband_rx:GE:900" "littlefoot:bulk_complete:EQ:3" "petrie:bulk_received:EQ:3"
+           "petrie:bulk_data_errors:EQ:0" "petrie:state_broadcasts:GE:5" "littlefoot:team_predictions:GE:60"
+           "*:tasks.sband.overruns:EQ:0"
+    LOG_LINES "BULK node=petrie from=58 .* errors=0" "SHARE node=petrie" "TEAM node=petrie peer=58"
+              "SBAND node=petrie leader=58")
+  set_tests_properties(sim_qemu_swarm PROPERTIES TIMEOUT 600)
 endif()
 
 # Power cut and reset line: the boot record survives, the node boots into safe
