@@ -137,7 +137,7 @@ TeamKnowledge::Action TeamKnowledge::tick(double now_s, const SharedState& own, 
     }
     const double e = norm(p.ours.position() - own.r);
     if (e > worst_error_m_) worst_error_m_ = e;
-    if (e > cfg_.tolerance_m) need_broadcast = true;
+    if (e + cfg_.own_sigma_margin * own.pos_sigma_m > cfg_.tolerance_m) need_broadcast = true;
   }
   if (need_broadcast) return Action::broadcast;
   if (need_resend) return Action::resend;

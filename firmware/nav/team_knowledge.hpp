@@ -49,6 +49,10 @@ class StatePropagator {
 
 struct TeamConfig {
   double tolerance_m = 10.0;    // a teammate's prediction of us may be this far off
+  // ... from the truth, which we know only to our own position sigma: a
+  // prediction is held off by this many of those sigmas (0: against the
+  // estimate alone, as in the thesis).
+  double own_sigma_margin = 1.0;
   double ack_timeout_s = 15.0;  // then one resend
   uint8_t max_resends = 1;
   double retry_after_s = 60.0;  // after the resend went unanswered too
