@@ -162,4 +162,30 @@ bool Link::attach_uart(uint8_t port, UartRxSink& sink) {
   return false;
 }
 
+bool Link::attach_pin(const GpioPin& pin, uint16_t id) {
+  for (auto& p : pins_) {
+    if (!p.pin) {
+      p.pin = &pin;
+      p.id = id;
+      return true;
+    }
+  }
+  return false;
+}
+
+void Link::detach_pin(const GpioPin& pin) {
+  for (auto& p : pins_)
+    if (p.pin == &pin) p.pin = nullptr;
+}
+
+bool Link::pin_id(const GpioPin& pin, uint16_t& id) const {
+  for (const auto& p : pins_) {
+    if (p.pin == &pin) {
+      id = p.id;
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace hal::wire

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "hal/gpio.hpp"
 #include "hal/reset_info.hpp"
 #include "hal/status.hpp"
 #include "hal/wire/codec.hpp"
@@ -76,8 +77,15 @@ class Link {
   const DecoderStats& decoder_stats() const { return decoder_.stats(); }
   // Registers the receiver of UART port `port` (up to kMaxUarts).
   bool attach_uart(uint8_t port, UartRxSink& sink);
+  // The pins of this link (WireGpioPin registers and removes itself): how a
+  // request that names a pin (spi_xfer_when) finds the id of a hal::GpioPin
+  // without RTTI. pin_id() is false for a pin of another link or backend.
+  bool attach_pin(const GpioPin& pin, uint16_t id);
+  void detach_pin(const GpioPin& pin);
+  bool pin_id(const GpioPin& pin, uint16_t& id) const;
 
   static constexpr size_t kMaxUarts = 4;
+  static constexpr size_t kMaxPins = 16;
 
  private:
   bool read_frame(FrameView& out);
@@ -96,6 +104,10 @@ class Link {
     uint8_t port = 0;
     UartRxSink* sink = nullptr;
   } uarts_[kMaxUarts];
+  struct PinSlot {
+    const GpioPin* pin = nullptr;
+    uint16_t id = 0;
+  } pins_[kMaxPins];
 };
 
 }  // namespace hal::wire

@@ -13,6 +13,7 @@ enum class Type : uint8_t {
   spi_xfer = 0x10,
   spi_poll = 0x11,
   i2c_xfer = 0x12,
+  spi_xfer_when = 0x13,  // spi_xfer once a pin is at a level (a radio's BUSY low)
   uart_config = 0x20,  // posted
   uart_write = 0x21,   // posted
   gpio_config = 0x30,  // posted

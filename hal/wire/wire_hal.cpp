@@ -56,6 +56,30 @@ Status WireSpiDevice::poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t in
   return s;
 }
 
+Status WireSpiDevice::transfer_when(GpioPin& ready, bool level, uint32_t timeout_us, const uint8_t* tx,
+                                    uint8_t* rx, size_t len) {
+  uint16_t pin = 0;
+  if (!link_.pin_id(ready, pin)) return SpiDevice::transfer_when(ready, level, timeout_us, tx, rx, len);
+  if (len > kMaxTransfer) return Status::invalid_argument;
+  uint8_t buf[kMaxPayload];
+  Writer w(buf, sizeof(buf));
+  w.u8(bus_);
+  w.u8(cs_);
+  w.u16(pin);
+  w.u8(level ? 1 : 0);
+  w.u32(timeout_us);
+  w.bytes(tx, len);
+  uint8_t rep[kMaxPayload];
+  size_t rlen = 0;
+  const Status s =
+      ask(link_, Type::spi_xfer_when, buf, w.size(), Type::spi_data, rep, sizeof(rep), rlen);
+  if (s != Status::ok) return s;  // timeout: nothing was transferred
+  if (rlen != len + 1) return Status::io_error;
+  if (rx)
+    for (size_t i = 0; i < len; ++i) rx[i] = rep[1 + i];
+  return Status::ok;
+}
+
 Status WireI2cBus::transfer(uint8_t addr, const uint8_t* wdata, size_t wlen, uint8_t* rdata,
                             size_t rlen) {
   if (wlen > WireSpiDevice::kMaxTransfer || rlen > WireSpiDevice::kMaxTransfer)

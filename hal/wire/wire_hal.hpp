@@ -46,6 +46,11 @@ class WireSpiDevice final : public SpiDevice {
   Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override;
   Status poll(const uint8_t* tx, uint8_t* rx, size_t len, size_t index, uint8_t mask,
               uint8_t value, uint32_t interval_us, uint32_t timeout_us) override;
+  // One spi_xfer_when request when `ready` is a pin of this link (the
+  // simulator waits for the level and transfers at that time); otherwise
+  // the default, wait_level() then transfer().
+  Status transfer_when(GpioPin& ready, bool level, uint32_t timeout_us, const uint8_t* tx, uint8_t* rx,
+                       size_t len) override;
   static constexpr size_t kMaxTransfer = kMaxPayload - 32;
 
  private:
@@ -83,10 +88,16 @@ class WireUart final : public Uart, public UartRxSink {
   uint32_t overruns_ = 0;
 };
 
+// Registered with its link for its lifetime (Link::pin_id), hence not copyable.
 class WireGpioPin final : public GpioPin {
  public:
   WireGpioPin(Link& link, uint16_t pin, EventMask edge_event)
-      : link_(link), pin_(pin), event_(edge_event) {}
+      : link_(link), pin_(pin), event_(edge_event) {
+    link_.attach_pin(*this, pin_);
+  }
+  ~WireGpioPin() { link_.detach_pin(*this); }
+  WireGpioPin(const WireGpioPin&) = delete;
+  WireGpioPin& operator=(const WireGpioPin&) = delete;
   Status configure(PinMode mode, Edge edge) override;
   void write(bool level) override;
   bool read() override;

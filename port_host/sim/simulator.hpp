@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "hal/reset_info.hpp"
+#include "hal/status.hpp"
 #include "hal/wire/codec.hpp"
 #include "port_host/sim/devices/console_uart.hpp"
 #include "port_host/sim/devices/gpio_bank.hpp"
@@ -145,6 +146,8 @@ class Simulator {
   void serve(Node& n);  // handles frames until the node waits, blocks or ends
   bool read_frame(Node& n, hal::wire::FrameView& f);
   void handle(Node& n, const hal::wire::FrameView& f);
+  // A pin handshake answered through `reply` (ok or timeout), now or once the node is unblocked.
+  void wait_level(Node& n, uint16_t pin, bool level, uint32_t timeout_us, std::function<void(hal::Status)> reply);
   void send(Node& n, hal::wire::Type type, const std::vector<uint8_t>& body);
   void send_wake(Node& n, uint32_t fired);
   void on_console_line(Node& n, const std::string& line);

@@ -163,6 +163,55 @@ void Simulator::serve(Node& n) {
   }
 }
 
+// A pin handshake (gpio_wait_level, spi_xfer_when): `reply` is called once
+// the pin is at `level` (ok) or `timeout_us` of the node's time has passed
+// (timeout), with the node's clock moved to that moment. A pin a model drives
+// on its own (the SX1280's BUSY and DIO1) changes only at the node's device
+// events: step through them up to the horizon; past it the node waits for the
+// clock. Any other pin cannot change before the timeout: answer at once when
+// the horizon covers it.
+void Simulator::wait_level(Node& n, uint16_t pin, bool level, uint32_t timeout_us,
+                           std::function<void(Status)> reply) {
+  const uint64_t deadline = n.local_us + timeout_us;
+  auto check = [&n, pin, level, deadline, reply = std::move(reply)](uint64_t now) {
+    const bool at = n.gpio.read(pin) == level;
+    if (at || now >= deadline) {
+      n.local_us = std::max(n.local_us, std::min(now, deadline));
+      reply(at ? Status::ok : Status::timeout);
+      return true;
+    }
+    return false;
+  };
+  if (n.gpio.model_driven(pin)) {
+    auto cursor = std::make_shared<uint64_t>(n.local_us);
+    auto step = [&n, check, deadline, cursor](uint64_t limit) {
+      if (check(*cursor)) return true;
+      for (int guard = 0; guard < 100000 && *cursor < std::min(deadline, limit); ++guard) {
+        *cursor = std::max(*cursor + 1, std::min({n.devices.next_event_us(), deadline, limit}));
+        n.devices.advance_to(*cursor);
+        if (check(*cursor)) return true;
+      }
+      return false;
+    };
+    if (!step(n.horizon_us)) {
+      auto next = [&n, deadline, cursor] {
+        return std::min(deadline, std::max(*cursor + 1, n.devices.next_event_us()));
+      };
+      n.blocked = Blocked{next(), [step, next, &n](uint64_t now) {
+                            const bool done = step(now);
+                            if (!done) n.blocked.next_check = next();
+                            return done;
+                          }};
+      n.state = Node::State::blocked;
+    }
+    return;
+  }
+  if (!check(n.local_us) && !(deadline <= n.horizon_us && check(deadline))) {
+    n.blocked = Blocked{deadline, check};
+    n.state = Node::State::blocked;
+  }
+}
+
 void Simulator::handle(Node& n, const FrameView& f) {
   Reader r(f.payload, f.len);
   ++n.sum.requests;
@@ -202,48 +251,9 @@ void Simulator::handle(Node& n, const FrameView& f) {
     case Type::gpio_wait_level: {
       const uint16_t pin = r.u16();
       const bool level = r.u8() != 0;
-      const uint64_t deadline = n.local_us + r.u32();
-      auto check = [this, &n, pin, level, deadline](uint64_t now) {
-        if (n.gpio.read(pin) == level || now >= deadline) {
-          n.local_us = std::max(n.local_us, std::min(now, deadline));
-          send(n, Type::gpio_waited,
-               std::vector<uint8_t>{uint8_t(n.gpio.read(pin) == level ? Status::ok : Status::timeout)});
-          return true;
-        }
-        return false;
-      };
-      // A pin a model drives on its own (the SX1280's BUSY and DIO1) changes
-      // only at the node's device events: step through them up to the
-      // horizon; past it the node waits for the clock. Any other pin cannot
-      // change before the timeout: answer at once when the horizon covers it.
-      if (n.gpio.model_driven(pin)) {
-        auto cursor = std::make_shared<uint64_t>(n.local_us);
-        auto step = [&n, check, deadline, cursor](uint64_t limit) {
-          if (check(*cursor)) return true;
-          for (int guard = 0; guard < 100000 && *cursor < std::min(deadline, limit); ++guard) {
-            *cursor = std::max(*cursor + 1, std::min({n.devices.next_event_us(), deadline, limit}));
-            n.devices.advance_to(*cursor);
-            if (check(*cursor)) return true;
-          }
-          return false;
-        };
-        if (!step(n.horizon_us)) {
-          auto next = [&n, deadline, cursor] {
-            return std::min(deadline, std::max(*cursor + 1, n.devices.next_event_us()));
-          };
-          n.blocked = Blocked{next(), [step, next, &n](uint64_t now) {
-                                const bool done = step(now);
-                                if (!done) n.blocked.next_check = next();
-                                return done;
-                              }};
-          n.state = Node::State::blocked;
-        }
-        break;
-      }
-      if (!check(n.local_us) && !(deadline <= n.horizon_us && check(deadline))) {
-        n.blocked = Blocked{deadline, check};
-        n.state = Node::State::blocked;
-      }
+      wait_level(n, pin, level, r.u32(), [this, &n](Status s) {
+        send(n, Type::gpio_waited, std::vector<uint8_t>{static_cast<uint8_t>(s)});
+      });
       break;
     }
     case Type::spi_xfer: {
@@ -253,6 +263,30 @@ void Simulator::handle(Node& n, const FrameView& f) {
       if (m) m->transfer(n.local_us, r.rest(), body.data() + 1, r.remaining());
       body[0] = static_cast<uint8_t>(m ? Status::ok : Status::no_device);
       send(n, Type::spi_data, body);
+      break;
+    }
+    case Type::spi_xfer_when: {
+      const uint8_t bus = r.u8(), cs = r.u8();
+      const uint16_t pin = r.u16();
+      const bool level = r.u8() != 0;
+      const uint32_t timeout = r.u32();
+      SpiModel* m = n.devices.spi(bus, cs);
+      if (!m) {
+        reply_status(Type::spi_data, Status::no_device);
+        break;
+      }
+      // The pin handshake as gpio_wait_level, then the transfer at the time
+      // it ended, as a spi_xfer that followed it would be; nothing on timeout.
+      std::vector<uint8_t> tx(r.rest(), r.rest() + r.remaining());
+      wait_level(n, pin, level, timeout, [this, &n, m, tx = std::move(tx)](Status s) {
+        std::vector<uint8_t> body(s == Status::ok ? 1 + tx.size() : 1, 0);
+        body[0] = static_cast<uint8_t>(s);
+        if (s == Status::ok) {
+          n.devices.advance_to(n.local_us);
+          m->transfer(n.local_us, tx.data(), body.data() + 1, tx.size());
+        }
+        send(n, Type::spi_data, body);
+      });
       break;
     }
     case Type::spi_poll: {

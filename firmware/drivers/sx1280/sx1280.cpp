@@ -191,14 +191,14 @@ Status Sx1280::wake() {
   return Status::ok;
 }
 
-// Every transaction: wake if asleep, BUSY low (bounded), then the transfer
-// in place in `buf_`; the status byte reports the previous command.
+// Every transaction: wake if asleep, then the transfer in place in `buf_`
+// once BUSY is low (bounded; one request on the simulator bus); the status
+// byte reports the previous command.
 Status Sx1280::transact(const uint8_t* tx, uint8_t* rx, size_t len) {
   Status s = Status::ok;
   if (asleep_ && (s = wake()) != Status::ok) return s;
-  if ((s = wait_busy(kBusyTimeoutUs)) != Status::ok) return s;
-  if ((s = spi_.transfer(tx, rx, len)) != Status::ok) {
-    ++counters_.spi_errors;
+  if ((s = spi_.transfer_when(busy_, false, kBusyTimeoutUs, tx, rx, len)) != Status::ok) {
+    ++(s == Status::timeout ? counters_.busy_timeouts : counters_.spi_errors);
     return s;
   }
   const uint8_t st = rx[0];

@@ -3,9 +3,10 @@
 // DIO1 lines as hal::GpioPins. docs/sx1280.md.
 //
 // Nothing here waits unboundedly or spins (DESIGN.md §3, §5):
-//  - before every command the driver waits for BUSY low with a bounded
-//    GpioPin::wait_level(); a BUSY that does not fall is a `timeout` status,
-//    counted in busy_timeouts, and the command is not sent;
+//  - every command is sent with SpiDevice::transfer_when(BUSY, low, bound):
+//    a BUSY that does not fall is a `timeout` status, counted in
+//    busy_timeouts, and the command is not sent (any other failure of that
+//    call counts in spi_errors);
 //  - after sleep the first transaction only wakes the chip, then BUSY is
 //    waited for (bounded) as above;
 //  - TX, RX and ranging are split: start_*() programs the chip and returns;
