@@ -422,6 +422,113 @@ TEST(WireLink, StatusByteOfAReplyIsTheCallsResult) {
   EXPECT_FALSE(link.broken());  // a bad answer to a good question is not a broken link
 }
 
+// A pin of another backend: transfer_when falls back to its wait_level().
+class ScriptedPin final : public hal::GpioPin {
+ public:
+  Status configure(hal::PinMode, hal::Edge) override { return Status::ok; }
+  void write(bool) override {}
+  bool read() override { return false; }
+  Status wait_level(bool level, uint32_t timeout_us) override {
+    ++waits;
+    last_level = level;
+    last_timeout_us = timeout_us;
+    return answer;
+  }
+  hal::EventMask edge_event() const override { return 0; }
+  Status answer = Status::ok;
+  int waits = 0;
+  bool last_level = true;
+  uint32_t last_timeout_us = 0;
+};
+
+TEST(WireLink, TransferWhenOnALinkPinIsOneRequest) {
+  FakeSim sim;
+  Link link(sim);
+  hal::wire::WireGpioPin busy(link, 0x0104, 0);
+  hal::wire::WireSpiDevice radio(link, 1, 3);
+  const uint8_t tx[3] = {0xC0, 0x01, 0x02};
+  uint8_t rx[3] = {};
+  sim.reply(Type::spi_data, 5, {static_cast<uint8_t>(Status::ok), 0x11, 0x22, 0x33});
+  ASSERT_EQ(radio.transfer_when(busy, false, 10000, tx, rx, 3), Status::ok);
+  EXPECT_EQ(rx[0], 0x11);
+  EXPECT_EQ(rx[2], 0x33);
+  const auto all = sim.all_frames();
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].type, Type::spi_xfer_when);
+  // bus, cs, u16 pin, u8 level, u32 timeout, tx bytes
+  EXPECT_EQ(all[0].payload, (Bytes{1, 3, 0x04, 0x01, 0, 0x10, 0x27, 0, 0, 0xC0, 0x01, 0x02}));
+  EXPECT_EQ(link.stats().requests, 1u);
+  EXPECT_EQ(link.now_us(), 5u);
+}
+
+TEST(WireLink, TransferWhenTimeoutTransfersNothingAndOtherAnswersAreChecked) {
+  FakeSim sim;
+  Link link(sim);
+  hal::wire::WireGpioPin busy(link, 0x0104, 0);
+  hal::wire::WireSpiDevice radio(link, 1, 3);
+  const uint8_t tx[2] = {0x80, 0x00};
+  uint8_t rx[2] = {0xEE, 0xEE};
+  sim.reply(Type::spi_data, 10005, {static_cast<uint8_t>(Status::timeout)});
+  EXPECT_EQ(radio.transfer_when(busy, true, 10000, tx, rx, 2), Status::timeout);
+  EXPECT_EQ(rx[0], 0xEE);  // untouched
+  EXPECT_EQ(sim.all_frames().back().payload[4], 1);  // level high
+  EXPECT_EQ(link.now_us(), 10005u);
+  sim.reply(Type::spi_data, 10006, {static_cast<uint8_t>(Status::no_device)});
+  EXPECT_EQ(radio.transfer_when(busy, false, 10000, tx, rx, 2), Status::no_device);
+  sim.reply(Type::spi_data, 10007, {static_cast<uint8_t>(Status::ok), 0x11});  // too short
+  EXPECT_EQ(radio.transfer_when(busy, false, 10000, tx, rx, 2), Status::io_error);
+  EXPECT_FALSE(link.broken());
+  uint8_t big[hal::wire::WireSpiDevice::kMaxTransfer + 1] = {};
+  EXPECT_EQ(radio.transfer_when(busy, false, 10000, big, big, sizeof big), Status::invalid_argument);
+  EXPECT_EQ(sim.all_frames().size(), 3u);
+}
+
+TEST(WireLink, TransferWhenOnAnotherPinWaitsThroughItThenTransfers) {
+  FakeSim sim;
+  Link link(sim);
+  Link other_link(sim);
+  hal::wire::WireGpioPin foreign(other_link, 0x0104, 0);  // same id, another link
+  hal::wire::WireSpiDevice radio(link, 1, 3);
+  ScriptedPin pin;
+  const uint8_t tx[1] = {0xC0};
+  uint8_t rx[1] = {};
+  sim.reply(Type::spi_data, 7, {static_cast<uint8_t>(Status::ok), 0x42});
+  ASSERT_EQ(radio.transfer_when(pin, false, 1234, tx, rx, 1), Status::ok);
+  EXPECT_EQ(pin.waits, 1);
+  EXPECT_FALSE(pin.last_level);
+  EXPECT_EQ(pin.last_timeout_us, 1234u);
+  EXPECT_EQ(rx[0], 0x42);
+  EXPECT_EQ(types_of(sim.all_frames()), (std::vector<Type>{Type::spi_xfer}));
+  pin.answer = Status::timeout;  // the line never got there: no transfer
+  EXPECT_EQ(radio.transfer_when(pin, false, 1234, tx, rx, 1), Status::timeout);
+  EXPECT_EQ(sim.all_frames().size(), 1u);
+  // The foreign link's pin is waited for on its own link, then the transfer on ours.
+  sim.reply(Type::gpio_waited, 8, {static_cast<uint8_t>(Status::ok)});
+  sim.reply(Type::spi_data, 9, {static_cast<uint8_t>(Status::ok), 0x43});
+  ASSERT_EQ(radio.transfer_when(foreign, false, 1234, tx, rx, 1), Status::ok);
+  EXPECT_EQ(types_of(sim.all_frames()),
+            (std::vector<Type>{Type::spi_xfer, Type::gpio_wait_level, Type::spi_xfer}));
+}
+
+TEST(WireLink, PinsRegisterWithTheirLinkForTheirLifetime) {
+  FakeSim sim;
+  Link link(sim);
+  ScriptedPin stranger;
+  uint16_t id = 0;
+  {
+    hal::wire::WireGpioPin a(link, 0x0101, 0);
+    hal::wire::WireGpioPin b(link, 0x0104, 0);
+    ASSERT_TRUE(link.pin_id(b, id));
+    EXPECT_EQ(id, 0x0104);
+    ASSERT_TRUE(link.pin_id(a, id));
+    EXPECT_EQ(id, 0x0101);
+    EXPECT_FALSE(link.pin_id(stranger, id));
+  }
+  // Their slots are free again: a full board's worth fits after them.
+  for (size_t i = 0; i < Link::kMaxPins; ++i) EXPECT_TRUE(link.attach_pin(stranger, 1)) << i;
+  EXPECT_FALSE(link.attach_pin(stranger, 1));
+}
+
 // A reply too short to hold its timestamp must not move the clock backwards
 // (hal::Clock: "never goes backwards").
 TEST(WireLink, MalformedReplyDoesNotMoveTheClockBackwards) {
