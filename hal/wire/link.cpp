@@ -164,18 +164,13 @@ bool Link::attach_uart(uint8_t port, UartRxSink& sink) {
 
 bool Link::attach_pin(const GpioPin& pin, uint16_t id) {
   for (auto& p : pins_) {
-    if (!p.pin) {
+    if (!p.pin || p.pin == &pin) {
       p.pin = &pin;
       p.id = id;
       return true;
     }
   }
   return false;
-}
-
-void Link::detach_pin(const GpioPin& pin) {
-  for (auto& p : pins_)
-    if (p.pin == &pin) p.pin = nullptr;
 }
 
 bool Link::pin_id(const GpioPin& pin, uint16_t& id) const {

@@ -77,11 +77,13 @@ class Link {
   const DecoderStats& decoder_stats() const { return decoder_.stats(); }
   // Registers the receiver of UART port `port` (up to kMaxUarts).
   bool attach_uart(uint8_t port, UartRxSink& sink);
-  // The pins of this link (WireGpioPin registers and removes itself): how a
-  // request that names a pin (spi_xfer_when) finds the id of a hal::GpioPin
-  // without RTTI. pin_id() is false for a pin of another link or backend.
+  // The pins of this link (each WireGpioPin registers itself; they live as
+  // long as the link): how a request that names a pin (spi_xfer_when) finds
+  // the id of a hal::GpioPin without RTTI. pin_id() is false for a pin of
+  // another link or backend, and for one that found the table full (up to
+  // kMaxPins; such a pin still works, transfer_when through the default).
+  // Attaching an object already known updates its id.
   bool attach_pin(const GpioPin& pin, uint16_t id);
-  void detach_pin(const GpioPin& pin);
   bool pin_id(const GpioPin& pin, uint16_t& id) const;
 
   static constexpr size_t kMaxUarts = 4;

@@ -88,14 +88,15 @@ class WireUart final : public Uart, public UartRxSink {
   uint32_t overruns_ = 0;
 };
 
-// Registered with its link for its lifetime (Link::pin_id), hence not copyable.
+// Registers itself with its link (Link::pin_id), hence not copyable. Like
+// every object of a board it lives as long as its link: no destructor, so
+// that the QEMU image registers none (cmake/check_symbols.cmake).
 class WireGpioPin final : public GpioPin {
  public:
   WireGpioPin(Link& link, uint16_t pin, EventMask edge_event)
       : link_(link), pin_(pin), event_(edge_event) {
     link_.attach_pin(*this, pin_);
   }
-  ~WireGpioPin() { link_.detach_pin(*this); }
   WireGpioPin(const WireGpioPin&) = delete;
   WireGpioPin& operator=(const WireGpioPin&) = delete;
   Status configure(PinMode mode, Edge edge) override;

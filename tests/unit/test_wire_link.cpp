@@ -510,23 +510,34 @@ TEST(WireLink, TransferWhenOnAnotherPinWaitsThroughItThenTransfers) {
             (std::vector<Type>{Type::spi_xfer, Type::gpio_wait_level, Type::spi_xfer}));
 }
 
-TEST(WireLink, PinsRegisterWithTheirLinkForTheirLifetime) {
+TEST(WireLink, PinsRegisterWithTheirLink) {
   FakeSim sim;
   Link link(sim);
+  hal::wire::WireGpioPin a(link, 0x0101, 0);
+  hal::wire::WireGpioPin b(link, 0x0104, 0);
   ScriptedPin stranger;
   uint16_t id = 0;
-  {
-    hal::wire::WireGpioPin a(link, 0x0101, 0);
-    hal::wire::WireGpioPin b(link, 0x0104, 0);
-    ASSERT_TRUE(link.pin_id(b, id));
-    EXPECT_EQ(id, 0x0104);
-    ASSERT_TRUE(link.pin_id(a, id));
-    EXPECT_EQ(id, 0x0101);
-    EXPECT_FALSE(link.pin_id(stranger, id));
-  }
-  // Their slots are free again: a full board's worth fits after them.
-  for (size_t i = 0; i < Link::kMaxPins; ++i) EXPECT_TRUE(link.attach_pin(stranger, 1)) << i;
-  EXPECT_FALSE(link.attach_pin(stranger, 1));
+  ASSERT_TRUE(link.pin_id(b, id));
+  EXPECT_EQ(id, 0x0104);
+  ASSERT_TRUE(link.pin_id(a, id));
+  EXPECT_EQ(id, 0x0101);
+  EXPECT_FALSE(link.pin_id(stranger, id));
+  EXPECT_TRUE(link.attach_pin(a, 0x0102));  // the same object again: its id updated, no new slot
+  ASSERT_TRUE(link.pin_id(a, id));
+  EXPECT_EQ(id, 0x0102);
+  ScriptedPin others[Link::kMaxPins];
+  for (size_t i = 0; i < Link::kMaxPins - 2; ++i) EXPECT_TRUE(link.attach_pin(others[i], 1)) << i;
+  EXPECT_FALSE(link.attach_pin(others[Link::kMaxPins - 2], 1));  // full
+  // A pin that found the table full still works: transfer_when waits through it.
+  hal::wire::WireGpioPin late(link, 0x0105, 0);
+  EXPECT_FALSE(link.pin_id(late, id));
+  hal::wire::WireSpiDevice radio(link, 1, 3);
+  const uint8_t tx[1] = {0xC0};
+  uint8_t rx[1] = {};
+  sim.reply(Type::gpio_waited, 8, {static_cast<uint8_t>(Status::ok)});
+  sim.reply(Type::spi_data, 9, {static_cast<uint8_t>(Status::ok), 0x43});
+  ASSERT_EQ(radio.transfer_when(late, false, 1234, tx, rx, 1), Status::ok);
+  EXPECT_EQ(types_of(sim.all_frames()), (std::vector<Type>{Type::gpio_wait_level, Type::spi_xfer}));
 }
 
 // A reply too short to hold its timestamp must not move the clock backwards
