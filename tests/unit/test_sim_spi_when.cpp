@@ -6,16 +6,13 @@
 // transfer happens when it falls, and on a timeout nothing is transferred.
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "firmware/core/line_writer.hpp"
 #include "hal/wire/board_map.hpp"
 #include "hal/wire/wire_hal.hpp"
 #include "port_host/node/fd_stream.hpp"
-#include "port_host/sim/simulator.hpp"
+#include "support/sim_thread_node.hpp"
 
 namespace {
 
@@ -84,38 +81,12 @@ int when_node(int fd) {
   s = nothing.transfer_when(busy, false, 1000, st, st, sizeof st);
   w.kv("nodev", hal::to_string(s)).ch('\n');
   console.write(w.data(), w.size());
-  while (!(power.sleep_until(~uint64_t{0}, 0) & hal::kEventShutdown)) {
-  }
-  const uint8_t bye[4] = {0, 0, 0, 0};
-  link.post(hal::wire::Type::bye, bye, sizeof(bye));
-  link.flush();
-  return 0;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return swarmsat::test::finish_node(link, power);
 }
 
 TEST(SimSpiWhen, TransfersWhenTheLineGetsThereAndNothingOnTimeout) {
-  swarmsat::sim::Scenario sc;
-  sc.name = "spi-when-test";
-  sc.duration_s = 1;
-  swarmsat::sim::NodeSpec node;
-  node.name = "littlefoot";
-  node.devices = {"sx1280"};
-  sc.nodes.push_back(node);
-  swarmsat::sim::SimOptions opt;
-  opt.out_dir = ::testing::TempDir() + "/sim_spi_when";
-  opt.launch = "thread";
-  opt.thread_entry = &when_node;
-  opt.progress = false;
-  swarmsat::sim::Simulator sim(sc, opt);
-  sim.run();
-
-  const std::string log = read_file(opt.out_dir + "/events.log");
+  const std::string log = swarmsat::test::run_one_node("spi-when-test", {"sx1280"}, 1, &when_node,
+                                                       ::testing::TempDir() + "/sim_spi_when");
   const auto pos = log.find("WHEN ");
   ASSERT_NE(pos, std::string::npos) << log;
   const std::string line = log.substr(pos, log.find('\n', pos) - pos) + " ";
