@@ -17,6 +17,7 @@ constexpr uint64_t kTickUs = 1000000;          // TeamKnowledge::tick
 constexpr uint64_t kRadioRetryUs = 1000000;    // after a radio error
 constexpr uint64_t kTxGuardUs = 2000;          // TX must end this long before a slot
 constexpr int kMaxPacketsPerRun = 4;
+constexpr uint64_t kPollEveryUs = 1000000;     // the chip's IRQ status at least this often without DIO1
 constexpr double kShareOffsetVarM2 = 25.0;     // a fit is shared once its offset's sigma is below 5 m
 
 uint8_t ranging_bw_code(drivers::Sx1280Bandwidth bw) {
@@ -201,7 +202,16 @@ void SbandTask::run(const core::RunContext& ctx) {
       radio_retry_us_ = now + (kRadioRetryUs << doublings);
     }
   }
-  handle_radio(now);
+  // The chip is asked what it finished only when DIO1 rose, an operation's
+  // deadline passed, or a second went by without asking (a missed edge must
+  // not leave a packet unread for ever): most runs are timer runs (slots,
+  // turns, ticks), and each question is an SPI transaction.
+  const bool dio1 = ctx.reason == core::Wake::event && (ctx.events & radio_.dio1_event()) != 0;
+  const bool due = radio_state_ != Radio::rx && radio_state_ != Radio::off && now >= op_deadline_us_;
+  if (dio1 || due || now >= last_poll_us_ + kPollEveryUs) {
+    last_poll_us_ = now;
+    handle_radio(now);
+  }
   if (now >= next_tick_us_) {
     tick_team(now);
     next_tick_us_ += kTickUs;

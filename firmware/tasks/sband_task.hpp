@@ -260,6 +260,7 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   Radio radio_state_ = Radio::off;
   uint64_t radio_retry_us_ = 0;
   uint64_t op_deadline_us_ = 0;
+  uint64_t last_poll_us_ = 0;  // the last run that asked the chip what it finished
   uint8_t op_peer_ = 0;
   TxKind tx_kind_ = TxKind::queued;
   uint64_t bulk_seq_pending_ = 0;
