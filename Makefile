@@ -4,7 +4,7 @@ SCENARIO ?= scenarios/vr3x.json
 OUT      ?= out/$(basename $(notdir $(SCENARIO)))
 SIMFLAGS ?=
 
-.PHONY: all deps host sim test test-asan flight qemu qemu-test bench fuzz clean
+.PHONY: all deps host sim swarm test test-asan flight qemu qemu-test bench fuzz clean
 
 all: host
 
@@ -18,6 +18,11 @@ host: deps
 # Fly a simulated V-R3x swarm (three satellites, one day) and print its report.
 sim: host
 	./build/host/bin/swarmsat-sim $(SCENARIO) --out $(OUT) $(SIMFLAGS)
+
+# Issue 7's two-day V-R3x swarm with the S-band radio (crosslinks, ranging,
+# state sharing, the bulk link test) and its report and plots.
+swarm: host
+	./build/host/bin/swarmsat-sim scenarios/vr3x-swarm.json --out out/vr3x-swarm $(SIMFLAGS)
 
 # Build all three targets and run every test: unit, simulation, QEMU boot.
 test: host flight
