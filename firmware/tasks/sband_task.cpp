@@ -483,6 +483,24 @@ bool SbandTask::queue_bytes(const uint8_t* b, size_t len, bool front, bool immed
   return true;
 }
 
+// frame_'s header for a frame of ours; begin_frame also takes the next
+// sequence (false once the sequencer refuses: after 2^32 frames in a boot).
+void SbandTask::set_header(comms::CrosslinkType type, uint8_t destination, uint8_t flags, uint64_t sequence) {
+  frame_.header = {};
+  frame_.header.type = type;
+  frame_.header.flags = flags;
+  frame_.header.source = cfg_.own_id;
+  frame_.header.destination = destination;
+  frame_.header.sequence = sequence;
+}
+
+bool SbandTask::begin_frame(comms::CrosslinkType type, uint8_t destination, uint8_t flags) {
+  const Result<uint64_t> sq = seq_.next();
+  if (!sq.ok()) return false;
+  set_header(type, destination, flags, sq.value());
+  return true;
+}
+
 bool SbandTask::queue(const comms::CrosslinkFrame& f, bool front, bool immediate) {
   const Result<size_t> n = comms::encode_crosslink(f, key_, txbuf_, sizeof txbuf_);
   if (!n.ok()) {
@@ -536,13 +554,7 @@ void SbandTask::send_schedule(uint64_t now) {
                       toa_est / 1000 + cfg_.schedule_offset_ms;
   if (!comms::gps_ms_ok(start_ms)) start_ms = comms::kCrosslinkGpsMsMin;
   s.start_gps_ms = start_ms;
-  frame_.header = {};
-  frame_.header.type = comms::CrosslinkType::ranging_schedule;
-  frame_.header.source = cfg_.own_id;
-  frame_.header.destination = comms::kCrosslinkBroadcast;
-  const Result<uint64_t> sq = seq_.next();
-  if (!sq.ok()) return;
-  frame_.header.sequence = sq.value();
+  if (!begin_frame(comms::CrosslinkType::ranging_schedule, comms::kCrosslinkBroadcast)) return;
   frame_.message.set(s);
   const Result<size_t> n = comms::encode_crosslink(frame_, key_, txbuf_, sizeof txbuf_);
   if (!n.ok()) return;
@@ -750,14 +762,8 @@ void SbandTask::on_frame(const uint8_t* buf, size_t len, float rssi, uint64_t no
   a.acked_sequence = frame_.header.sequence;
   a.received = rx_.peers().received_before(frame_.header.source, frame_.header.sequence);
   const uint8_t to = frame_.header.source;
-  const Result<uint64_t> sq = seq_.next();
-  if (!sq.ok()) return;
+  if (!begin_frame(comms::CrosslinkType::ack, to)) return;
   comms::CrosslinkFrame& f = frame_;
-  f.header = {};
-  f.header.type = comms::CrosslinkType::ack;
-  f.header.source = cfg_.own_id;
-  f.header.destination = to;
-  f.header.sequence = sq.value();
   f.message.set(a);
   // The ack that ends a bulk burst goes at once: the sender waits for it,
   // and the third member keeps quiet for it.
@@ -840,14 +846,8 @@ bool SbandTask::start_bulk_chunk(uint64_t now) {
   if (now + toa + kTxGuardUs > slot_start) return false;
   if (!bulk_tx_.mid_burst() && (next_turn_us(now, toa) != now || now < quiet_until_us_)) return false;
   comms::fill_bulk_test(c.transfer_id, c.offset, c.data, c.length);
-  const Result<uint64_t> sq = seq_.next();
-  if (!sq.ok()) return false;
-  frame_.header = {};
-  frame_.header.type = comms::CrosslinkType::bulk;
-  frame_.header.flags = last ? comms::kCrosslinkAckRequested : 0;
-  frame_.header.source = cfg_.own_id;
-  frame_.header.destination = bulk_tx_.peer();
-  frame_.header.sequence = sq.value();
+  if (!begin_frame(comms::CrosslinkType::bulk, bulk_tx_.peer(), last ? comms::kCrosslinkAckRequested : 0))
+    return false;
   const Result<size_t> n = comms::encode_crosslink(frame_, key_, txbuf_, sizeof txbuf_);
   if (!n.ok()) return false;
   const Result<uint32_t> r = radio_.start_tx(txbuf_, n.value());
@@ -856,7 +856,7 @@ bool SbandTask::start_bulk_chunk(uint64_t now) {
     tx_failed(now);
     return false;
   }
-  bulk_seq_pending_ = sq.value();
+  bulk_seq_pending_ = frame_.header.sequence;
   radio_state_ = Radio::tx;
   tx_kind_ = TxKind::bulk;
   op_deadline_us_ = radio_.tx_deadline_us();
@@ -919,13 +919,7 @@ void SbandTask::share_calibrations(uint64_t now) {
     si.samples = static_cast<uint16_t>(n > 0xFFFF ? 0xFFFF : n);
     const Result<comms::RangeCalibration> q = comms::quantise_calibration(si);
     if (!q.ok()) continue;
-    const Result<uint64_t> sq = seq_.next();
-    if (!sq.ok()) return;
-    frame_.header = {};
-    frame_.header.type = comms::CrosslinkType::range_calibration;
-    frame_.header.source = cfg_.own_id;
-    frame_.header.destination = cfg_.members[i];
-    frame_.header.sequence = sq.value();
+    if (!begin_frame(comms::CrosslinkType::range_calibration, cfg_.members[i])) return;
     frame_.message.set(q.value());
     if (queue(frame_)) ++stats_.calibrations_sent;
   }
@@ -946,13 +940,7 @@ void SbandTask::on_relay(const comms::CrosslinkFrame& f, uint64_t now) {
   if (m.hop_limit == 0) return;
   comms::CrosslinkFrame& out = frame_;  // f aliases frame_: the message is kept, the header rewritten
   const uint8_t hops = static_cast<uint8_t>(m.hop_limit - 1);
-  const Result<uint64_t> sq = seq_.next();
-  if (!sq.ok()) return;
-  out.header = {};
-  out.header.type = comms::CrosslinkType::relay;
-  out.header.source = cfg_.own_id;
-  out.header.destination = comms::kCrosslinkBroadcast;
-  out.header.sequence = sq.value();
+  if (!begin_frame(comms::CrosslinkType::relay, comms::kCrosslinkBroadcast)) return;
   out.message.relay.hop_limit = hops;
   if (queue(out)) ++stats_.relays_forwarded;
 }
@@ -969,11 +957,7 @@ bool SbandTask::send_relay(uint8_t kind, const uint8_t* data, size_t len, uint64
   m.message_id = sq.value();
   m.length = static_cast<uint8_t>(len);
   for (size_t i = 0; i < len; ++i) m.payload[i] = data[i];
-  frame_.header = {};
-  frame_.header.type = comms::CrosslinkType::relay;
-  frame_.header.source = cfg_.own_id;
-  frame_.header.destination = comms::kCrosslinkBroadcast;
-  frame_.header.sequence = sq.value();
+  set_header(comms::CrosslinkType::relay, comms::kCrosslinkBroadcast, 0, sq.value());
   frame_.message.set(m);
   if (!queue(frame_)) return false;
   seen_[seen_next_] = {m.origin, m.message_id};
@@ -1038,14 +1022,8 @@ void SbandTask::tick_team(uint64_t now) {
   for (int i = 0; i < 8; ++i) e.sigma[i] = sig[i];
   const Result<comms::StateShare> q = comms::quantise_state(e);
   if (!q.ok()) return;
-  const Result<uint64_t> sq = seq_.next();
-  if (!sq.ok()) return;
-  frame_.header = {};
-  frame_.header.type = comms::CrosslinkType::state_share;
-  frame_.header.flags = comms::kCrosslinkAckRequested;
-  frame_.header.source = cfg_.own_id;
-  frame_.header.destination = comms::kCrosslinkBroadcast;
-  frame_.header.sequence = sq.value();
+  if (!begin_frame(comms::CrosslinkType::state_share, comms::kCrosslinkBroadcast, comms::kCrosslinkAckRequested))
+    return;
   frame_.message.set(q.value());
   const Result<size_t> n = comms::encode_crosslink(frame_, key_, last_state_.bytes, sizeof last_state_.bytes);
   if (!n.ok()) return;
@@ -1053,7 +1031,7 @@ void SbandTask::tick_team(uint64_t now) {
   have_last_state_ = true;
   if (!queue_bytes(last_state_.bytes, last_state_.len)) return;
   last_shared_ = own;
-  last_share_seq_ = static_cast<uint16_t>(sq.value());
+  last_share_seq_ = static_cast<uint16_t>(frame_.header.sequence);
   team_.on_sent(own, last_share_seq_, t);
   ++stats_.states_sent;
   LineWriter<160> w;

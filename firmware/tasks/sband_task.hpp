@@ -213,6 +213,8 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   void send_schedule(uint64_t now_us);
   void tick_team(uint64_t now_us);
   void check_leader(uint64_t now_us);
+  void set_header(comms::CrosslinkType type, uint8_t destination, uint8_t flags, uint64_t sequence);
+  bool begin_frame(comms::CrosslinkType type, uint8_t destination, uint8_t flags = 0);
   bool queue(const comms::CrosslinkFrame& f, bool front = false, bool immediate = false);
   bool queue_bytes(const uint8_t* b, size_t len, bool front = false, bool immediate = false);
   bool start_bulk_chunk(uint64_t now_us);
