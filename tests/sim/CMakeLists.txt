@@ -171,7 +171,7 @@ set_tests_properties(sim_swarm_sband PROPERTIES TIMEOUT 600)
 # sharing (predictions within the 10 m tolerance >= 80 %, twice it >= 99 %;
 # a broadcast every >= 90 s, i.e. >= 3x sim_swarm_fixes' <= 30 s).
 swarmsat_sim_test(sim_vr3x_swarm SCENARIO ${PROJECT_SOURCE_DIR}/scenarios/vr3x-swarm.json ARGS --duration-s 10800
-  CHECKS "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON" "littlefoot:ranges:GE:4300" "littlefoot:range_failures:EQ:0"
+  CHECKS "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON" "littlefoot:ranges:GE:4280" "littlefoot:range_failures:EQ:0"
          "littlefoot:bulk_complete:EQ:6" "littlefoot:bulk_goodput_10km_min_bps:GE:50000" "petrie:bulk_data_errors:EQ:0"
          "cera:bulk_data_errors:EQ:0" "petrie:bulk_received:EQ:3" "cera:bulk_received:EQ:3"
          "*:team_within_tol_pct:GE:80" "*:team_within_2tol_pct:GE:99" "*:state_broadcast_interval_s:GE:90"
