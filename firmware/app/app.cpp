@@ -120,6 +120,7 @@ void App::apply_task_rates(Mode m) {
       continue;
     }
     const uint32_t p = period_us(m, static_cast<TaskIndex>(t));
+    if (t == kTaskSband && sband_ && p == 0 && sched_.enabled(ids_[t])) sband_->stop();  // its radio sleeps
     const uint32_t phase =
         t == kTaskBeacon && p != 0 ? static_cast<uint32_t>(uint64_t{cfg_.beacon_offset_s} * 1000000 % p) : 0;
     if (p != sched_.period_us(ids_[t])) sched_.set_periodic(ids_[t], p, phase);

@@ -181,6 +181,16 @@ uint64_t SbandTask::next_turn_us(uint64_t now, uint32_t toa_us) const {
 
 // ---------------------------------------------------------------- run
 
+void SbandTask::stop() {
+  if (radio_.state() != drivers::Sx1280State::off && radio_.sleep() != Status::ok) ++stats_.radio_errors;
+  radio_state_ = Radio::off;
+  radio_retry_us_ = 0;
+  slot_count_ = slot_next_ = 0;
+  tx_head_ = tx_count_ = 0;
+  if (bulk_tx_.active()) bulk_tx_ = comms::BulkSender(cfg_.bulk);
+  bulk_reported_ = true;
+}
+
 void SbandTask::run(const core::RunContext& ctx) {
   const uint64_t now = ctx.now_us;
   if (!started_) {

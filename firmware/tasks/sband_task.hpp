@@ -159,6 +159,10 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   // The first run, 1 ms from now (the task is not periodic: each run
   // re-arms its own DIO1-or-deadline wait). Call once after bind().
   void start() { sched_.wait_event(id_, radio_.dio1_event(), 1000); }
+  // The task is being disabled (low power, safe): the radio goes to sleep
+  // (it listens at ~7 mA otherwise), pending slots and queued frames are
+  // dropped, a bulk session is abandoned. start() takes it up again.
+  void stop();
   void set_range_sink(RangeSink* s) { range_sink_ = s; }
   void set_relay_sink(RelaySink* s) { relay_sink_ = s; }
 
