@@ -54,6 +54,7 @@ add_library(swarmsat_sim STATIC
   sim/power_report.cpp
   sim/nav_report.cpp
   sim/range_report.cpp
+  sim/rtn_report.cpp
   sim/summary.cpp)
 target_include_directories(swarmsat_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(swarmsat_sim PUBLIC swarmsat_hal_wire nlohmann_json::nlohmann_json Threads::Threads)

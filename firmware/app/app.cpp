@@ -51,6 +51,11 @@ App::App(const Board& board, const AppConfig& cfg)
   }
   if (board_.gps_uart) {
     nav_.emplace(*board_.gps_uart, *this, console_, cfg_.name);
+    nav::EkfConfig ec;
+    ec.sigma_pos_m = cfg_.gps_sigma_cm / 100.0;
+    ec.sigma_vel_mps = cfg_.gps_vel_sigma_mm_s / 1000.0;
+    nav_->set_filter_config(ec);
+    nav_->set_chaser(cfg_.chaser_after_s, board_.gps_enable);
     if (log_) nav_->set_sink(&*log_);
     if (beacon_) beacon_->set_nav(&*nav_);
   }
@@ -67,6 +72,8 @@ App::App(const Board& board, const AppConfig& cfg)
       for (uint8_t i = 0; i < sc.member_count; ++i) sc.members[i] = cfg_.swarm[i];
       sc.own_id = cfg_.satellite_id;
       sc.leader = cfg_.sband_leader;
+      sc.calibration.sigma_raw_m = cfg_.range_sigma_cm / 100.0;
+      sc.team.tolerance_m = cfg_.share_tolerance_cm / 100.0;
       // The sequence's epoch is the boot count: fresh after every reboot.
       sband_.emplace(*sband_radio_, sched_, sband_nav_, console_, cfg_.name,
                      comms::KeyRef{crosslink_key_, sizeof(crosslink_key_)}, record_.boot_count, sc);
@@ -242,8 +249,10 @@ void App::enter_mode(Mode to, ModeReason why) {
   mode_entered_us_ = board_.clock.now_us();
   apply_task_rates(to);
   // The GPS receiver is the largest load after the radios (~25 mA): on while
-  // the mission flies (nominal, downlink), off in deploy, low power and safe.
-  if (board_.gps_enable) board_.gps_enable->write(to == Mode::nominal || to == Mode::downlink);
+  // the mission flies (nominal, downlink), off in deploy, low power and safe,
+  // and off for good once a chaser's nav task has switched it off.
+  const bool chasing = nav_ && nav_->chasing();
+  if (board_.gps_enable) board_.gps_enable->write((to == Mode::nominal || to == Mode::downlink) && !chasing);
   persist();
   (this->*kModeHooks[static_cast<uint8_t>(to)].entry)();
   LineWriter<160> w;

@@ -151,13 +151,15 @@ class App final : public CommandPlant {
   std::optional<tasks::DownlinkTask> downlink_;  // radio and log flash
   std::optional<tasks::NavTask> nav_;             // only on boards with the GPS UART
   comms::KeyRef ground_key() const;
-  // The S-band task's view of the nav task: the own estimate and GPS time.
+  // The S-band task's view of the nav task: the own estimate and GPS time,
+  // and, in a chaser's chaser phase (GPS off), the filter for its ranges.
   struct SbandNav final : tasks::SbandNavSource {
-    const App* app = nullptr;
+    App* app = nullptr;
     const nav::OrbitEkf<float>* own_filter() const override { return app->nav_ ? &app->nav_->filter() : nullptr; }
     bool gps_time_s(uint64_t now_us, double& t_s) const override {
       return app->nav_ && app->nav_->gps_time_s(now_us, t_s);
     }
+    nav::OrbitEkf<float>* relative_filter() override { return app->nav_ ? app->nav_->chaser_filter() : nullptr; }
   };
   SbandNav sband_nav_;
   uint8_t crosslink_key_[32] = {};

@@ -113,6 +113,25 @@ struct AppConfig {
   uint8_t swarm[8] = {0x3A, 0x3B, 0x3C};
   uint8_t swarm_size = 3;
   uint8_t sband_leader = 0;
+  // The S-band ranging's 1-sigma raw noise (cm): the calibration's weight and,
+  // for a chaser, the range update's variance (tasks::SbandConfig::calibration).
+  uint32_t range_sigma_cm = 300;
+  // The state-sharing tolerance (cm): a teammate's prediction of this
+  // satellite may be this far off before it broadcasts again (nav::TeamConfig).
+  // A chaser ranges against its teammates' predicted states: its error is
+  // bounded below by theirs.
+  uint32_t share_tolerance_cm = 1000;
+  // Chaser (relative navigation, docs/navigation.md): this many seconds after
+  // its filter was first initialised from GPS, the nav task switches the
+  // receiver off for the rest of the boot and the S-band task's ranges keep
+  // the filter (0: never, a GPS satellite).
+  uint32_t chaser_after_s = 0;
+  // The GPS fixes' 1-sigma noise the orbit EKF assumes (nav::EkfConfig
+  // sigma_pos_m, sigma_vel_mps): per axis, cm and mm/s. The defaults are the
+  // thesis' 10 m / 1 m/s; a filter told 10 m of fixes that are 10 cm weighs
+  // them as if they were 10 m (1.7 m of error where 0.1 m is in reach).
+  uint32_t gps_sigma_cm = 1000;
+  uint32_t gps_vel_sigma_mm_s = 1000;
 };
 
 }  // namespace swarmsat::app

@@ -111,6 +111,24 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
     } else if (same(key, klen, "dosimeter_period_s")) {
       ok = parse_u32(val, vlen, n) && n > 0 && n <= kMaxPeriodS;
       if (ok) cfg.dosimeter_period_s = n;
+    } else if (same(key, klen, "sband_leader")) {
+      ok = parse_u32(val, vlen, n) && n <= 0xFF;
+      if (ok) cfg.sband_leader = static_cast<uint8_t>(n);
+    } else if (same(key, klen, "range_sigma_cm")) {
+      ok = parse_u32(val, vlen, n) && n >= 1 && n <= 100000;
+      if (ok) cfg.range_sigma_cm = n;
+    } else if (same(key, klen, "share_tolerance_cm")) {
+      ok = parse_u32(val, vlen, n) && n >= 1 && n <= 1000000;
+      if (ok) cfg.share_tolerance_cm = n;
+    } else if (same(key, klen, "gps_sigma_cm")) {
+      ok = parse_u32(val, vlen, n) && n >= 1 && n <= 1000000;
+      if (ok) cfg.gps_sigma_cm = n;
+    } else if (same(key, klen, "gps_vel_sigma_mm_s")) {
+      ok = parse_u32(val, vlen, n) && n >= 1 && n <= 1000000;
+      if (ok) cfg.gps_vel_sigma_mm_s = n;
+    } else if (same(key, klen, "chaser_after_s")) {
+      ok = parse_u32(val, vlen, n) && n <= 30 * kMaxHoldS;
+      if (ok) cfg.chaser_after_s = n;
     } else if (same(key, klen, "inject_selftest_fault")) {
       ok = parse_u32(val, vlen, n) && n <= 1;
       if (ok) cfg.inject_selftest_fault = n == 1;

@@ -61,6 +61,8 @@ void NavTask::on_fix(const drivers::GpsFix& fix) {
   last_fix_us_ = now_us_;
   if (!ekf_.initialised()) {
     ekf_.initialise(t, ri, vi, true);
+    if (!ever_initialised_) first_init_us_ = now_us_;
+    ever_initialised_ = true;
     return;
   }
   ekf_.predict_to(t, env_);
@@ -70,11 +72,17 @@ void NavTask::on_fix(const drivers::GpsFix& fix) {
 // No fix this second (an outage, or catching up after a gap): propagate
 // towards the receiver's time as the spacecraft clock tells it, a bounded
 // stretch per run, so the estimate (and its growing covariance) is current.
+//
+// Forward only: predict_to never goes back, and the target trails the
+// receiver's time by kCoastLagS, so the S-band task's range updates (at the
+// exchange's GPS time, about now) are always ahead of where this leaves the
+// filter. While chasing there is no next fix to start it again: it coasts
+// whatever the gap (after a mode without this task, in bounded stretches).
 void NavTask::coast(uint64_t now_us) {
   if (!ekf_.initialised() || latest_fix_us_ > now_us) return;
   const double target = latest_fix_s_ + static_cast<double>(now_us - latest_fix_us_) / 1e6 - kCoastLagS;
-  if (target - ekf_.time_s() < 1.0) return;         // fixes are flowing: they move the filter
-  if (target - ekf_.time_s() > kMaxCoastS) return;  // the next fix starts it again
+  if (target - ekf_.time_s() < 1.0) return;  // fixes (or ranges) are flowing: they move the filter
+  if (!chasing_ && target - ekf_.time_s() > kMaxCoastS) return;  // the next fix starts it again
   const double limit = ekf_.time_s() + kMaxPropagationPerRunS;
   ekf_.predict_to(std::floor(target < limit ? target : limit), env_);
   ++stats_.coast_runs;
@@ -99,6 +107,7 @@ void NavTask::report(uint64_t now_us) {
   w.kv("sigma_cm", static_cast<uint64_t>(sp > 0 ? std::sqrt(sp) * 100.0 : 0.0));
   w.kv("vsigma_mm", static_cast<uint64_t>(sv > 0 ? std::sqrt(sv) * 1000.0 : 0.0));
   w.kv("fixes", stats_.fixes_used).kv("rejected", ekf_.stats().rejected).kv("t_ms", now_us / 1000);
+  if (chasing_) w.kv("src", "range");  // no GPS since the chaser phase began: ranges keep it
   console_.line(w);
   ++stats_.reports;
   if (sink_ == nullptr) return;
@@ -148,8 +157,31 @@ void NavTask::run(const core::RunContext& ctx) {
     next_report_us_ = ctx.now_us + uint64_t{report_period_s_} * 1000000;
   }
   now_us_ = ctx.now_us;
-  (void)gps_.poll(ctx.now_us);
+  if (!chasing_) (void)gps_.poll(ctx.now_us);  // the chaser takes no fixes (its receiver is off)
   coast(ctx.now_us);
+  if (!chasing_ && chaser_after_s_ > 0 && ever_initialised_ && ekf_.initialised() &&
+      ctx.now_us - first_init_us_ >= uint64_t{chaser_after_s_} * 1000000)
+    start_chasing(ctx.now_us);
+  if (!chasing_) configure_receiver(ctx.now_us);
+  if (ctx.now_us >= next_report_us_) {
+    report(ctx.now_us);
+    next_report_us_ += uint64_t{report_period_s_} * 1000000;
+  }
+}
+
+// The chaser phase: the receiver off for the rest of this boot (a 1U cannot
+// power it all the time), the filter kept by the clock and by ranges.
+void NavTask::start_chasing(uint64_t now_us) {
+  chasing_ = true;
+  stats_.chaser_start_us = now_us;
+  if (gps_power_ != nullptr) gps_power_->write(false);
+  LineWriter<120> w;
+  w.str("CHASER").kv("node", node_).kv("event", "start").kv("gps", "off");
+  w.kv("fixes", stats_.fixes_used).kv("t_ms", now_us / 1000);
+  console_.line(w);
+}
+
+void NavTask::configure_receiver(uint64_t now_us) {
   // Binary output once per power-on; again after a NACK or a lost ACK.
   const drivers::GpsCommandState cs = gps_.command_state();
   if (cs == drivers::GpsCommandState::nacked || cs == drivers::GpsCommandState::timed_out) {
@@ -158,14 +190,10 @@ void NavTask::run(const core::RunContext& ctx) {
   }
   if (!binary_requested_ && cs != drivers::GpsCommandState::pending) {
     if (gps_.set_message_type(drivers::skytraq::MessageType::binary, drivers::skytraq::Attribute::ram,
-                              ctx.now_us) == Status::ok) {
+                              now_us) == Status::ok) {
       binary_requested_ = true;
       ++stats_.config_attempts;
     }
-  }
-  if (ctx.now_us >= next_report_us_) {
-    report(ctx.now_us);
-    next_report_us_ += uint64_t{report_period_s_} * 1000000;
   }
 }
 

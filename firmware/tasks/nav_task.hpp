@@ -11,6 +11,14 @@
 // compares with its truth, and hands it to its sink (the flight log's
 // nav_state record, with the covariance diagonal). Never blocks: the configuration command's ACK is
 // awaited across runs (the driver's bounded deadline).
+//
+// Chaser (issue 7, relative navigation; docs/navigation.md): with
+// set_chaser(after_s, EN_GPS), once the filter has been initialised for
+// after_s seconds the task switches the receiver off (EN_GPS low) and takes
+// no more fixes; it keeps the GPS-time mapping of the last fix and the
+// spacecraft clock, keeps coasting the filter (which the S-band task updates
+// with ranges to teammates through chaser_filter()) and keeps reporting it,
+// its NAV lines marked src=range.
 #pragma once
 #include <cstdint>
 
@@ -21,6 +29,7 @@
 #include "firmware/nav/orbit_ekf.hpp"
 #include "firmware/tasks/beacon_task.hpp"
 #include "firmware/tasks/nav_sink.hpp"
+#include "hal/gpio.hpp"
 #include "hal/uart.hpp"
 
 namespace swarmsat::tasks {
@@ -35,6 +44,7 @@ struct NavStats {
   uint32_t config_attempts = 0;  // binary output requested
   uint32_t config_failures = 0;  // NACK or no ACK
   uint32_t reports = 0;
+  uint64_t chaser_start_us = 0;  // spacecraft time the chaser phase began (0: not yet)
 };
 
 class NavTask final : public core::Task, public NavStatusSource, private drivers::GpsListener {
@@ -47,6 +57,21 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   void run(const core::RunContext& ctx) override;
 
   const nav::OrbitEkf<float>& filter() const { return ekf_; }
+  // Chaser mode: after_s seconds after the filter's first initialisation
+  // (0: never) the receiver is switched off through gps_power (EN_GPS; may be
+  // null where the App does not switch it) for the rest of this boot.
+  void set_chaser(uint32_t after_s, hal::GpioPin* gps_power) {
+    chaser_after_s_ = after_s;
+    gps_power_ = gps_power;
+  }
+  bool chasing() const { return chasing_; }
+  // The filter's configuration (the fixes' noise), before its first fix.
+  void set_filter_config(const nav::EkfConfig& c) {
+    if (!ekf_.initialised()) ekf_ = nav::OrbitEkf<float>(c);
+  }
+  // The filter to update with ranges while chasing; nullptr before (a GPS
+  // filter is never coupled to ranges).
+  nav::OrbitEkf<float>* chaser_filter() { return chasing_ ? &ekf_ : nullptr; }
   // GPS seconds at spacecraft time now_us, from the latest valid fix and the
   // spacecraft clock since; false before the first fix.
   bool gps_time_s(uint64_t now_us, double& t_s) const {
@@ -65,6 +90,8 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   void on_reply(uint8_t, bool) override {}
   void report(uint64_t now_us);
   void coast(uint64_t now_us);
+  void start_chasing(uint64_t now_us);
+  void configure_receiver(uint64_t now_us);
 
   const app::ModeControl& modes_;
   app::Console& console_;
@@ -86,6 +113,11 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   uint64_t latest_fix_us_ = 0;  // and the spacecraft time it arrived
   uint64_t now_us_ = 0;       // of the current run (fixes arrive inside poll())
   uint32_t rejected_at_report_ = 0;
+  uint32_t chaser_after_s_ = 0;
+  hal::GpioPin* gps_power_ = nullptr;
+  uint64_t first_init_us_ = 0;  // spacecraft time the filter was first initialised
+  bool ever_initialised_ = false;
+  bool chasing_ = false;
 };
 
 }  // namespace swarmsat::tasks

@@ -587,7 +587,10 @@ void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t p
     peer_var = s * s;
     peer_ok = true;
   }
-  if (peer_ok && own != nullptr && own->initialised() && std::fabs(t - own->time_s()) < 5.0) {
+  // The chaser's own filter is made of these ranges: no pairs from it (the
+  // fit learnt while it had GPS stays as it was).
+  nav::OrbitEkf<float>* rel = nav_.relative_filter();
+  if (rel == nullptr && peer_ok && own != nullptr && own->initialised() && std::fabs(t - own->time_s()) < 5.0) {
     const nav::Vec3 own_r = own->position() + own->velocity() * (t - own->time_s());
     const nav::Vec3 d = own_r - peer_r;
     const double ref = nav::norm(d);
@@ -604,15 +607,19 @@ void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t p
   const double cal_m = cal_[idx].calibrated(raw_m);
   rec.calibrated_mm = clamp_i32(cal_m * 1000.0);
 
-  // Relative navigation: only a satellite without GPS (the chaser) lets
-  // ranges into its own filter; a GPS filter is never coupled to them.
-  if (cfg_.chaser && peer_ok) {
-    nav::OrbitEkf<float>* f = nav_.relative_filter();
-    if (f != nullptr && f->initialised() && t >= f->time_s() && t - f->time_s() < 30.0) {
+  // Relative navigation: exactly when the nav source gives a relative filter
+  // (a chaser without GPS) do ranges go into it; a GPS filter is never coupled
+  // to them. Forward only (the nav task coasts it 2 s behind the clock). The
+  // teammate's position is its shared state as propagated here, which may be
+  // up to the share tolerance off: half of it counts as its 1-sigma.
+  if (rel != nullptr && peer_ok) {
+    nav::OrbitEkf<float>* f = rel;
+    if (f->initialised() && t >= f->time_s() && t - f->time_s() < 30.0) {
       update_env(t);
       f->predict_to(t, env_);
+      const double tol = 0.5 * cfg_.team.tolerance_m;
       const double var = cfg_.calibration.sigma_raw_m * cfg_.calibration.sigma_raw_m +
-                         cal_[idx].calibrated_variance(raw_m) + peer_var;
+                         cal_[idx].calibrated_variance(raw_m) + peer_var + tol * tol;
       if (f->update_range(peer_r, cal_m, var)) {
         ++stats_.relative_updates;
         rec.flags |= flight_log::kRangeFlagChaser;

@@ -72,7 +72,10 @@ class SbandNavSource {
   virtual const nav::OrbitEkf<float>* own_filter() const = 0;
   // GPS seconds at spacecraft time now_us; false while unknown.
   virtual bool gps_time_s(uint64_t now_us, double& t_s) const = 0;
-  // The chaser's filter, updated with ranges (only used with SbandConfig::chaser).
+  // The chaser's filter, updated with ranges whenever it is not null (then
+  // no calibration pairs are taken: that filter is not independent of the
+  // ranges). Null for a satellite with GPS. Mutable: the task propagates it
+  // forward to each exchange (never back) and updates it.
   virtual nav::OrbitEkf<float>* relative_filter() { return nullptr; }
 
  protected:

@@ -104,6 +104,7 @@ Sx1280Model::Params sband_model_params(const SbandFrontEndSpec& s, uint64_t node
   const RangingError e = sband_ranging_error(s, node_seed);
   p.range_scale = e.scale;
   p.range_offset_m = e.offset_m;
+  if (s.has_ranging_noise) p.noise.fixed_sigma_m = s.ranging_noise_m;
   return p;
 }
 

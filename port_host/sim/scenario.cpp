@@ -91,7 +91,7 @@ UhfFrontEndSpec parse_uhf(const json& o, const std::string& origin, const std::s
 
 SbandFrontEndSpec parse_sband(const json& o, const std::string& origin, const std::string& where) {
   only_keys(o, {"antenna_gain_dbi", "cable_loss_db", "noise_figure_db", "external_pa_db", "ranging_scale",
-                "ranging_offset_m"},
+                "ranging_offset_m", "ranging_noise_m"},
             origin, where);
   SbandFrontEndSpec s;
   s.antenna_gain_dbi = number(o, "antenna_gain_dbi", s.antenna_gain_dbi, -30, 40, origin, where);
@@ -102,6 +102,8 @@ SbandFrontEndSpec parse_sband(const json& o, const std::string& origin, const st
   s.ranging_scale = number(o, "ranging_scale", s.ranging_scale, 0.9, 1.1, origin, where);
   s.has_ranging_offset = o.contains("ranging_offset_m");
   s.ranging_offset_m = number(o, "ranging_offset_m", s.ranging_offset_m, -1000, 1000, origin, where);
+  s.has_ranging_noise = o.contains("ranging_noise_m");
+  s.ranging_noise_m = number(o, "ranging_noise_m", s.ranging_noise_m, 0, 1000, origin, where);
   return s;
 }
 
@@ -275,6 +277,10 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
         fail(origin, where + ".gps: the node has no device \"gps\"");
       spec.gps = parse_gps(n.at("gps"), origin, where + ".gps");
     }
+    if (n.contains("rtn_target")) {
+      if (!n.at("rtn_target").is_string()) fail(origin, where + ".rtn_target must be a node's name");
+      spec.rtn_target = n.at("rtn_target").get<std::string>();
+    }
     if (n.contains("power")) {
       spec.has_power = true;
       spec.power = power::parse_power_spec(n.at("power"), origin, where + ".power");
@@ -285,10 +291,21 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
     }
     for (auto it = n.begin(); it != n.end(); ++it) {
       static const std::set<std::string> node_keys = {"name",    "kind",  "elf", "battery_v", "config",
-                                                      "devices", "orbit", "uhf", "sband", "gps", "power"};
+                                                      "devices", "orbit", "uhf", "sband", "gps", "power",
+                                                      "rtn_target"};
       if (!node_keys.count(it.key())) fail(origin, where + ": unknown field '" + it.key() + "'");
     }
     s.nodes.push_back(std::move(spec));
+  }
+  for (size_t k = 0; k < s.nodes.size(); ++k) {
+    const NodeSpec& n = s.nodes[k];
+    if (n.rtn_target.empty()) continue;
+    const std::string where = "nodes[" + std::to_string(k) + "].rtn_target";
+    if (!names.count(n.rtn_target) || n.rtn_target == n.name)
+      fail(origin, where + " must name another node of the scenario");
+    for (const NodeSpec& t : s.nodes)
+      if (t.name == n.rtn_target && (!t.orbit.present || !n.orbit.present))
+        fail(origin, where + ": both nodes need an orbit");
   }
   if (j.contains("faults")) {
     if (!j.at("faults").is_array()) fail(origin, "faults must be an array");

@@ -61,6 +61,10 @@ struct SbandFrontEndSpec {
   bool has_ranging_scale = false, has_ranging_offset = false;
   double ranging_scale = 1.0;
   double ranging_offset_m = 0.0;
+  // The ranging noise's 1-sigma (m) whatever the link; unset: the SF/BW/SNR
+  // law of Sx1280Model::RangingNoise.
+  bool has_ranging_noise = false;
+  double ranging_noise_m = 0.0;
 };
 
 // The GPS receiver model's settings (scenario node field "gps",
@@ -86,6 +90,9 @@ struct NodeSpec {
   UhfFrontEndSpec uhf;
   SbandFrontEndSpec sband;  // used with the device "sx1280"
   GpsSpec gps;  // used with the device "gps"
+  // "rtn_target": another node's name; this node's NAV errors are then also
+  // expressed in that node's truth RTN frame (port_host/sim/rtn_report.cpp).
+  std::string rtn_target;
   // The power model (docs/power-model.md); absent: the battery is fixed at
   // battery_v and nothing is charged or drawn.
   bool has_power = false;

@@ -111,6 +111,14 @@ struct Simulator::Node {
   };
   std::vector<NavSample> nav_samples;  // one per NAV line, for the summary plot
   double nav_first_t_s = 0;            // of the first NAV line
+  // With "rtn_target": each NAV line's position error in the target's truth
+  // RTN frame (port_host/sim/rtn_report.cpp), and the chaser phase's start
+  // (its CHASER line; -1: none).
+  struct RtnSample {
+    double t_s, r, t, n;
+  };
+  std::vector<RtnSample> rtn_samples;
+  double chaser_start_t_s = -1;
   struct RangeSample {
     double t_s;
     size_t peer;

@@ -624,6 +624,7 @@ const SimSummary& Simulator::run() {
   }
   write_power_plot();
   write_nav_plot();
+  finish_rtn_report();
   write_range_plot();
   write_flash_images();
   summary_.scenario = scenario_.name;

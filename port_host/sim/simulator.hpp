@@ -92,6 +92,13 @@ struct NodeSummary {
   RunningStats nav_pos_err_m, nav_vel_err_mps, nav_conv_pos_err_m, nav_conv_vel_err_mps;
   uint64_t nav_beats_fix = 0, nav_compared = 0;  // converged estimates closer than their last fix
   double nav_warmup_s = 0;
+  // With "rtn_target" (rtn_report.cpp): the NAV position error in the
+  // target's truth RTN frame after convergence (from the chaser's start plus
+  // one orbit), per axis (signed: RMS) and 3-D; how long after the start the
+  // 3-D error stayed below 10 m for good (-1: it did not).
+  bool has_rtn = false;
+  RunningStats nav_rtn_r_m, nav_rtn_t_m, nav_rtn_n_m, nav_rtn_3d_m;
+  double nav_rtn_conv_from_s = 0, nav_rtn_below_10m_after_s = -1;
   // S-band ranging (RANGE lines) against the truth distance: absolute
   // errors, uncalibrated and calibrated, and calibrated after an hour.
   uint64_t ranges = 0;
@@ -170,6 +177,8 @@ class Simulator {
   double run_plot_unit() const;
   void write_power_plot() const;
   void write_nav_plot() const;
+  void rtn_report(Node& n, uint64_t t_us, const orbit::Vec3& est_ecef, const orbit::Vec3& truth_ecef);
+  void finish_rtn_report();
   void range_report(Node& n, std::map<std::string, std::string> fields);
   int node_of_satellite(uint32_t id) const;
   void write_range_plot() const;

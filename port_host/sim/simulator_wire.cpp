@@ -483,6 +483,8 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
     } catch (const std::exception&) {
       log(n, "range", "unreadable RANGE line");
     }
+  } else if (word == "CHASER") {  // the nav task's chaser phase began (GPS off)
+    if (n.chaser_start_t_s < 0) n.chaser_start_t_s = static_cast<double>(to_u64(fields(line)["t_ms"])) / 1000.0;
   } else if (word == "NAV") {
     try {
       nav_report(n, fields(line));
@@ -528,6 +530,7 @@ void Simulator::nav_report(Node& n, std::map<std::string, std::string> f) {
     }
   }
   n.nav_samples.push_back({t_s, e, ev, num("sigma_cm", 0.01)});
+  rtn_report(n, t_us, {num("x_cm", 0.01), num("y_cm", 0.01), num("z_cm", 0.01)}, truth.r);
   log(n, "nav", "error_m=" + std::to_string(e) + " vel_error_mps=" + std::to_string(ev));
 }
 

@@ -95,6 +95,16 @@ std::string format_summary(const SimSummary& s) {
       o << "\n";
     }
   for (const NodeSummary& n : s.nodes)
+    if (n.has_rtn) {
+      std::snprintf(buf, sizeof(buf),
+                    "%-12s relative nav in its target's RTN frame from t = %.0f s (%llu estimates): R %.1f, "
+                    "T %.1f, N %.1f m RMS, 3-D %.1f m RMS (max %.1f); below 10 m for good %.0f s after the start\n",
+                    n.name.c_str(), n.nav_rtn_conv_from_s, static_cast<unsigned long long>(n.nav_rtn_3d_m.n),
+                    n.nav_rtn_r_m.rms(), n.nav_rtn_t_m.rms(), n.nav_rtn_n_m.rms(), n.nav_rtn_3d_m.rms(),
+                    n.nav_rtn_3d_m.max, n.nav_rtn_below_10m_after_s);
+      o << buf;
+    }
+  for (const NodeSummary& n : s.nodes)
     if (n.ranges) {
       std::snprintf(buf, sizeof(buf),
                     "%-12s ranging %llu exchanges against the truth: uncalibrated %.1f m RMS, calibrated %.1f m RMS "
@@ -182,6 +192,16 @@ std::string summary_json(const SimSummary& s) {
       jn["nav_conv_vel_err_max_mps"] = n.nav_conv_vel_err_mps.max;
       if (n.nav_compared)
         jn["nav_beats_fix_pct"] = 100.0 * static_cast<double>(n.nav_beats_fix) / static_cast<double>(n.nav_compared);
+    }
+    if (n.has_rtn) {
+      jn["nav_rtn_reports"] = n.nav_rtn_3d_m.n;
+      jn["nav_rtn_conv_from_s"] = n.nav_rtn_conv_from_s;
+      jn["nav_rtn_r_rms_m"] = n.nav_rtn_r_m.rms();
+      jn["nav_rtn_t_rms_m"] = n.nav_rtn_t_m.rms();
+      jn["nav_rtn_n_rms_m"] = n.nav_rtn_n_m.rms();
+      jn["nav_rtn_rms_m"] = n.nav_rtn_3d_m.rms();
+      jn["nav_rtn_max_m"] = n.nav_rtn_3d_m.max;
+      jn["nav_rtn_below_10m_after_s"] = n.nav_rtn_below_10m_after_s;
     }
     if (n.ranges) {
       jn["ranges"] = n.ranges;

@@ -68,6 +68,27 @@ TEST(ConfigParse, EveryKey) {
   EXPECT_EQ(p.cfg.command_window_s, 8u);
 }
 
+// The S-band and relative-navigation keys (issue 7): the preferred leader,
+// the ranging noise, the share tolerance and the chaser's GPS phase.
+TEST(ConfigParse, SbandAndChaserKeys) {
+  const Parsed d = parse("");
+  EXPECT_EQ(d.cfg.chaser_after_s, 0u);  // a GPS satellite unless told
+  EXPECT_EQ(d.cfg.sband_leader, 0u);
+  const Parsed p = parse("sband_leader=60 range_sigma_cm=50 share_tolerance_cm=100 chaser_after_s=7200");
+  EXPECT_EQ(p.applied, 4u);
+  EXPECT_EQ(p.rejected, 0u);
+  EXPECT_EQ(p.cfg.sband_leader, 60u);
+  EXPECT_EQ(p.cfg.range_sigma_cm, 50u);
+  EXPECT_EQ(p.cfg.share_tolerance_cm, 100u);
+  EXPECT_EQ(p.cfg.chaser_after_s, 7200u);
+  const Parsed bad = parse("sband_leader=256 range_sigma_cm=0 share_tolerance_cm=0 chaser_after_s=x");
+  EXPECT_EQ(bad.rejected, 4u);
+  EXPECT_EQ(bad.cfg.sband_leader, 0u);
+  EXPECT_EQ(bad.cfg.range_sigma_cm, AppConfig{}.range_sigma_cm);
+  EXPECT_EQ(bad.cfg.share_tolerance_cm, AppConfig{}.share_tolerance_cm);
+  EXPECT_EQ(bad.cfg.chaser_after_s, 0u);
+}
+
 TEST(ConfigParse, SelfTestFaultZeroClearsIt) {
   AppConfig cfg;
   cfg.inject_selftest_fault = true;

@@ -76,6 +76,21 @@ struct Truth {
   }
 };
 
+// EN_GPS as the nav task sees it (the bench mirrors it into the receiver).
+class Pin final : public hal::GpioPin {
+ public:
+  hal::Status configure(hal::PinMode, hal::Edge) override { return hal::Status::ok; }
+  void write(bool l) override {
+    level = l;
+    ++writes;
+  }
+  bool read() override { return level; }
+  hal::Status wait_level(bool, uint32_t) override { return hal::Status::not_supported; }
+  hal::EventMask edge_event() const override { return 0; }
+  bool level = true;
+  int writes = 0;
+};
+
 // The receiver and the task on one clock, run once a second as the scheduler would.
 struct Bench {
   explicit Bench(sim::GpsReceiverConfig cfg, int seconds)
@@ -94,6 +109,7 @@ struct Bench {
       const uint64_t t = s * 1000000;
       rx.advance_to(t);
       nav.run({t, swarmsat::core::Wake::periodic, 0});
+      if (mirror_en_gps && rx.powered() != en_gps.level) rx.set_power(t, en_gps.level);
       if (gps_uart.text.size() > written) {
         rx.receive(t, reinterpret_cast<const uint8_t*>(gps_uart.text.data()) + written, gps_uart.text.size() - written);
         written = gps_uart.text.size();
@@ -111,6 +127,8 @@ struct Bench {
   swarmsat::test::FakeUart gps_uart, console_uart;
   swarmsat::app::Console console;
   Modes modes;
+  Pin en_gps;
+  bool mirror_en_gps = true;
   swarmsat::tasks::NavTask nav;
   sim::GpsReceiverModel rx;
   uint64_t s = 1;
@@ -163,6 +181,80 @@ TEST(NavTask, CatchesUpAfterAGapInBoundedStretches) {
   EXPECT_NEAR(b.nav.filter().time_s(), t0 + 339, 2.0);  // caught up and tracking
   b.run_to(900);
   EXPECT_LT(b.error_m(), 8.0);
+}
+
+// Chaser mode (issue 7): 300 s after its first fix the task switches
+// EN_GPS off, takes no more fixes and asks nothing of the receiver, keeps its
+// GPS time from the spacecraft clock, keeps the filter current (2 s behind,
+// forward only: a range update ahead of it is not undone), hands it out as
+// the relative filter and marks its NAV lines src=range.
+TEST(NavTask, ChaserSwitchesTheGpsOffAndKeepsTheFilterByTheClock) {
+  sim::GpsReceiverConfig cfg;
+  cfg.ttff_s = 5;
+  Bench b(cfg, 1300);
+  b.nav.set_chaser(300, &b.en_gps);
+  // The receiver here stays powered whatever EN_GPS says, so that fixes
+  // keep coming: the task must not take them.
+  b.mirror_en_gps = false;
+  b.run_to(200);
+  EXPECT_FALSE(b.nav.chasing());
+  EXPECT_EQ(b.nav.chaser_filter(), nullptr);  // a GPS filter is never given out for ranges
+  EXPECT_TRUE(b.en_gps.level);
+  b.run_to(400);
+  ASSERT_TRUE(b.nav.chasing());
+  EXPECT_FALSE(b.en_gps.level);
+  EXPECT_EQ(b.en_gps.writes, 1);
+  EXPECT_EQ(b.nav.chaser_filter(), &b.nav.filter());
+  // First fix read at about 6-7 s: the phase begins 300 s after it.
+  EXPECT_NEAR(b.nav.stats().chaser_start_us / 1e6, 307, 2);
+  const uint32_t used = b.nav.stats().fixes_used, skipped = b.nav.stats().fixes_skipped;
+  const uint32_t attempts = b.nav.stats().config_attempts;
+  EXPECT_GT(used, 290u);
+  double gps_at_400 = 0;
+  ASSERT_TRUE(b.nav.gps_time_s(400000000, gps_at_400));
+  b.run_to(1000);
+  EXPECT_EQ(b.nav.stats().fixes_used, used);
+  EXPECT_EQ(b.nav.stats().fixes_skipped, skipped);
+  EXPECT_EQ(b.nav.stats().config_attempts, attempts);
+  double gps_at_1000 = 0;
+  ASSERT_TRUE(b.nav.gps_time_s(1000000000, gps_at_1000));
+  EXPECT_NEAR(gps_at_1000 - gps_at_400, 600.0, 1e-6);  // the spacecraft clock keeps GPS time
+  EXPECT_NEAR(b.nav.filter().time_s(), gps_at_1000 - 2.0, 1.01);  // coasting, current
+  EXPECT_LT(b.error_m(), 50.0);  // the same force model: ten minutes of coasting drift little
+  // A range update moved the filter ahead of the clock's target: the next
+  // runs leave it there (never back) and go on from it.
+  swarmsat::nav::OrbitEkf<float>* f = b.nav.chaser_filter();
+  const double ahead = gps_at_1000 + 0.5;
+  f->predict_to(ahead, {});
+  b.run_to(1001);
+  EXPECT_DOUBLE_EQ(b.nav.filter().time_s(), ahead);
+  b.run_to(1300);
+  EXPECT_NEAR(b.nav.filter().time_s(), gps_at_1000 + 300 - 2.0, 1.01);
+  EXPECT_EQ(b.nav.stats().filter_resets, 0u);
+  // A mode change does not bring the receiver back.
+  b.modes.entered = 1301000000;
+  b.nav.run({1301000000, swarmsat::core::Wake::periodic, 0});
+  EXPECT_EQ(b.nav.stats().config_attempts, attempts);
+  bool marked = false;
+  for (const std::string& l : b.console_uart.lines()) {
+    marked |= l.rfind("NAV node=sat gps_ms=", 0) == 0 && l.find(" src=range") != std::string::npos;
+  }
+  EXPECT_TRUE(marked);
+  bool line = false;
+  for (const std::string& l : b.console_uart.lines()) line |= l.rfind("CHASER node=sat event=start gps=off", 0) == 0;
+  EXPECT_TRUE(line);
+}
+
+// Without set_chaser nothing changes: the receiver stays on.
+TEST(NavTask, NoChaserKeepsTheGps) {
+  sim::GpsReceiverConfig cfg;
+  cfg.ttff_s = 5;
+  Bench b(cfg, 700);
+  b.run_to(650);
+  EXPECT_FALSE(b.nav.chasing());
+  EXPECT_EQ(b.nav.chaser_filter(), nullptr);
+  EXPECT_EQ(b.en_gps.writes, 0);
+  EXPECT_GT(b.nav.stats().fixes_used, 620u);
 }
 
 TEST(NavTask, ConfiguresBinaryFeedsTheFilterAndLogsItsEstimate) {

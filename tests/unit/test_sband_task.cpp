@@ -606,6 +606,12 @@ TEST_F(SbandTest, ChaserUpdatesItsRelativeFilterWithRanges) {
   tasks::SbandConfig cfg;
   cfg.chaser = true;
   make(2, {}, cfg);
+  // The fit its GPS phase left (no pairs are taken while a relative filter
+  // is given: without a fit the a priori 5 % scale would swamp the ranges).
+  nav::RangeFit fit;
+  fit.var_a = 1e-10;
+  fit.var_b = 0.01;
+  ASSERT_EQ(sat(0).task.set_range_fit(0x3B, fit), swarmsat::Status::ok);
   // Littlefoot, the leader, flies without GPS: its relative filter starts
   // 300 m off along the line of sight to petrie.
   nav::EkfConfig ec;
@@ -621,6 +627,57 @@ TEST_F(SbandTest, ChaserUpdatesItsRelativeFilterWithRanges) {
               sat(0).task.stats().relative_updates, nav::dot(err, los) / nav::norm(los));
   EXPECT_LT(std::fabs(nav::dot(err, los) / nav::norm(los)), 30.0);
   EXPECT_EQ(sat(1).task.stats().relative_updates, 0u);  // no relative filter there
+}
+
+// The decision is the nav source's: ranges go into the own filter exactly
+// while it hands out a relative filter (SbandConfig::chaser left unset), and
+// then no calibration pairs are taken (that filter is made of the ranges):
+// the fit learnt before is used as it stands. With the filter taken back,
+// pairs resume and ranges no longer touch it.
+TEST_F(SbandTest, ARelativeFilterTakesTheRangesAndFreezesTheCalibration) {
+  const double scale = 1.004, offset = 37.0;
+  make(2, {unit(5, scale, offset), unit(6)});
+  ASSERT_FALSE(sat(0).task.config().chaser);
+  // The fit as a calibration with GPS would have left it (a little off).
+  nav::RangeFit fit;
+  fit.a = 1.0 / scale;
+  fit.b = -offset / scale + 0.3;
+  fit.var_a = 1e-10;
+  fit.var_b = 0.01;
+  ASSERT_EQ(sat(0).task.set_range_fit(0x3B, fit), swarmsat::Status::ok);
+  nav::EkfConfig ec;
+  ec.sigma_pos_m = 500;
+  nav::OrbitEkf<float> rel(ec);
+  rel.initialise(kT0, orbits.f[0].position() + nav::Vec3{0, 200, 0}, orbits.f[0].velocity(), true);
+  sat(0).navsrc.relative = &rel;
+  run_until(60'000'000);
+  const nav::RangeCalibrator* c = sat(0).task.calibrator(0x3B);
+  ASSERT_NE(c, nullptr);
+  EXPECT_GE(sat(0).task.stats().relative_updates, 8u);
+  EXPECT_EQ(sat(0).task.stats().calibration_pairs, 0u);
+  EXPECT_EQ(c->stats().accepted, 0u);
+  EXPECT_DOUBLE_EQ(c->fit().a, fit.a);  // frozen
+  EXPECT_DOUBLE_EQ(c->fit().b, fit.b);
+  ASSERT_FALSE(sat(0).sinks.ranges.empty());
+  for (const fl::RangeRecord& r : sat(0).sinks.ranges) {
+    EXPECT_EQ(r.flags & fl::kRangeFlagReference, 0);
+    // The frozen fit calibrates every range.
+    EXPECT_NEAR(r.calibrated_mm / 1000.0, fit.a * r.distance_mm / 1000.0 + fit.b, 0.002);
+  }
+  EXPECT_NE(sat(0).sinks.ranges.back().flags & fl::kRangeFlagChaser, 0);
+  EXPECT_GE(rel.time_s(), kT0 + 55.0);  // moved forward to the exchanges
+  const nav::Vec3 los = orbits.at(0, rel.time_s()) - orbits.at(1, rel.time_s());
+  const nav::Vec3 err = rel.position() - orbits.at(0, rel.time_s());
+  EXPECT_LT(std::fabs(nav::dot(err, los) / nav::norm(los)), 30.0);
+  // GPS back (no relative filter): pairs again, the filter left alone.
+  sat(0).navsrc.relative = nullptr;
+  const uint32_t updates = sat(0).task.stats().relative_updates;
+  const double t_rel = rel.time_s();
+  run_until(120'000'000);
+  EXPECT_EQ(sat(0).task.stats().relative_updates, updates);
+  EXPECT_DOUBLE_EQ(rel.time_s(), t_rel);
+  EXPECT_GE(c->stats().accepted, 8u);
+  EXPECT_NE(sat(0).sinks.ranges.back().flags & fl::kRangeFlagReference, 0);
 }
 
 // ---------------------------------------------------------------- crosslink

@@ -82,6 +82,7 @@ uint64_t Sx1280Model::time_on_air_us(const rf::LoraAirParams &p, size_t payload_
 
 double Sx1280Model::ranging_sigma_m(const RangingNoise &n, int sf, double bw_hz, double snr_master_db,
                                     double snr_slave_db) {
+  if (n.fixed_sigma_m >= 0) return n.fixed_sigma_m;
   if (bw_hz <= 0) return 0;
   const double floor = n.floor_m_at_1625 * 1625e3 / bw_hz;
   auto leg = [&](double snr_db) {

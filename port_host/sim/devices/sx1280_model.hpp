@@ -88,6 +88,9 @@ class Sx1280Model final : public SpiModel, public TimedModel {
   struct RangingNoise {
     double floor_m_at_1625 = 1.0;
     double impl_factor = 3.0;
+    // >= 0: the 1-sigma in metres whatever the SF, BW and SNR (a scenario's
+    // sband.ranging_noise_m, e.g. the V-R3x paper's 0.5 m); < 0: the law above.
+    double fixed_sigma_m = -1.0;
   };
 
   struct Params {
