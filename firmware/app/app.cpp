@@ -53,7 +53,7 @@ App::App(const Board& board, const AppConfig& cfg)
     nav_.emplace(*board_.gps_uart, *this, console_, cfg_.name);
     nav::EkfConfig ec;
     ec.sigma_pos_m = cfg_.gps_sigma_cm / 100.0;
-    ec.sigma_vel_mps = cfg_.gps_vel_sigma_mm_s / 1000.0;
+    ec.sigma_vel_mps = cfg_.gps_sigma_cm / 1000.0;  // a tenth of it per second
     nav_->set_filter_config(ec);
     nav_->set_chaser(cfg_.chaser_after_s, board_.gps_enable);
     if (log_) nav_->set_sink(&*log_);

@@ -126,12 +126,12 @@ struct AppConfig {
   // receiver off for the rest of the boot and the S-band task's ranges keep
   // the filter (0: never, a GPS satellite).
   uint32_t chaser_after_s = 0;
-  // The GPS fixes' 1-sigma noise the orbit EKF assumes (nav::EkfConfig
-  // sigma_pos_m, sigma_vel_mps): per axis, cm and mm/s. The defaults are the
-  // thesis' 10 m / 1 m/s; a filter told 10 m of fixes that are 10 cm weighs
-  // them as if they were 10 m (1.7 m of error where 0.1 m is in reach).
+  // The GPS fixes' 1-sigma position noise per axis the orbit EKF assumes
+  // (nav::EkfConfig sigma_pos_m), cm; the velocity's is a tenth of it per
+  // second (sigma_vel_mps), as in the thesis' 10 m / 1 m/s default and the
+  // V-R3x paper's 10 cm / 1 cm/s. A filter told 10 m of fixes that are 10 cm
+  // weighs them as 10 m ones: 1.7 m of error where 0.1 m is in reach.
   uint32_t gps_sigma_cm = 1000;
-  uint32_t gps_vel_sigma_mm_s = 1000;
 };
 
 }  // namespace swarmsat::app

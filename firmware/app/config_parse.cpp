@@ -123,9 +123,6 @@ ConfigParseResult parse_config(const char* text, AppConfig& cfg, char* name_buf,
     } else if (same(key, klen, "gps_sigma_cm")) {
       ok = parse_u32(val, vlen, n) && n >= 1 && n <= 1000000;
       if (ok) cfg.gps_sigma_cm = n;
-    } else if (same(key, klen, "gps_vel_sigma_mm_s")) {
-      ok = parse_u32(val, vlen, n) && n >= 1 && n <= 1000000;
-      if (ok) cfg.gps_vel_sigma_mm_s = n;
     } else if (same(key, klen, "chaser_after_s")) {
       ok = parse_u32(val, vlen, n) && n <= 30 * kMaxHoldS;
       if (ok) cfg.chaser_after_s = n;

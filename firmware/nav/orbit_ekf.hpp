@@ -102,6 +102,15 @@ class OrbitEkf {
   // gated like a fix. False if gated out or degenerate.
   bool update_range(const Vec3& peer_r, double range_m, double variance_m2);
 
+  // Moves the state by a known displacement (dr, dv), covariance unchanged:
+  // a correction the filter's model could not make itself (a chaser applies
+  // what a nearby teammate's shared states show its model misses).
+  void shift(const Vec3& dr, const Vec3& dv) {
+    if (!init_) return;
+    r_ = r_ + dr;
+    v_ = v_ + dv;
+  }
+
   double time_s() const { return t_; }
   const Vec3& position() const { return r_; }
   const Vec3& velocity() const { return v_; }

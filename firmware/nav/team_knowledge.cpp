@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "firmware/nav/constants.hpp"
+
 #include "firmware/nav/orbit_ekf.hpp"
 
 namespace swarmsat::nav {
@@ -65,8 +67,33 @@ void TeamKnowledge::on_state(const SharedState& s, double now_s) {
     ++stats_.stale_states;
     return;
   }
+  if (p->theirs.valid() && std::fabs(s.t_s - p->theirs.time_s()) < 10.0) {
+    // The prediction carried to the new state's time (a few seconds either
+    // way: one RK4 step of the field with J2; drag, SRP and the Sun and Moon
+    // change nothing there at the millimetre level).
+    Vec3 pr = p->theirs.position(), pv = p->theirs.velocity();
+    const double dt = s.t_s - p->theirs.time_s();
+    if (dt != 0) {
+      ForceTerms terms;
+      terms.drag = terms.srp = terms.third_bodies = false;
+      (void)rk4_state_step<double>(pr, pv, dt, p->theirs.origin().params, ForceEnv{}, terms);
+    }
+    p->surprise_r = s.r - pr;
+    p->surprise_v = s.v - pv;
+    p->surprise_pending = true;
+    ++p->surprises;
+  }
   p->theirs.reset(s);
   ++stats_.states_received;
+}
+
+bool TeamKnowledge::take_surprise(uint8_t id, Vec3& dr, Vec3& dv) {
+  Peer* p = find(id);
+  if (p == nullptr || !p->surprise_pending) return false;
+  p->surprise_pending = false;
+  dr = p->surprise_r;
+  dv = p->surprise_v;
+  return true;
 }
 
 void TeamKnowledge::on_ack(uint8_t id, uint16_t seq, double now_s) {

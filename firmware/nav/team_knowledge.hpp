@@ -76,6 +76,13 @@ class TeamKnowledge {
     double sent_at_s = 0;
     uint8_t resends = 0;
     double backoff_until_s = 0;
+    // How far its new state was from our prediction of it, at the new
+    // state's time (new minus predicted): the effect of what the on-board
+    // model misses over the interval since its last state (and of its
+    // filter's own corrections). A chaser near it misses the same field.
+    Vec3 surprise_r, surprise_v;
+    bool surprise_pending = false;
+    uint32_t surprises = 0;
   };
 
   enum class Action : uint8_t { none, broadcast, resend };
@@ -100,6 +107,9 @@ class TeamKnowledge {
   double worst_prediction_error_m() const { return worst_error_m_; }
   int active_peers() const;
   const Peer* peer(uint8_t id) const;
+  // The surprise of the teammate's latest state (Peer::surprise_r/_v), once:
+  // false when none arrived since the last call.
+  bool take_surprise(uint8_t id, Vec3& dr, Vec3& dv);
   const TeamStats& stats() const { return stats_; }
   const TeamConfig& config() const { return cfg_; }
 

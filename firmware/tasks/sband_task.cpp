@@ -612,6 +612,16 @@ void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t p
   // to them. Forward only (the nav task coasts it 2 s behind the clock). The
   // teammate's position is its shared state as propagated here, which may be
   // up to the share tolerance off: half of it counts as its 1-sigma.
+  // Common mode: the first teammate in member order is the reference whose
+  // new shared states, against our prediction of them, show what the
+  // on-board model missed since its last (the field beyond J2, drag); the
+  // chaser, a few km away, missed the same, so its filter is moved by it too
+  // (docs/navigation.md, "Chaser"). One reference only: two would count it
+  // twice. Taken with GPS too, so that the chaser starts from none pending.
+  const uint8_t ref = cfg_.members[0] != cfg_.own_id ? cfg_.members[0] : cfg_.members[1];
+  nav::Vec3 dr, dv;
+  const bool common = team_.take_surprise(ref, dr, dv) && nav::norm(dr) < 100.0 && nav::norm(dv) < 1.0;
+  if (rel != nullptr && common) rel->shift(dr, dv);
   if (rel != nullptr && peer_ok) {
     nav::OrbitEkf<float>* f = rel;
     if (f->initialised() && t >= f->time_s() && t - f->time_s() < 30.0) {

@@ -254,6 +254,13 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
         spec.config[it.key()] = config_value(it.value(), origin, where + ".config." + it.key());
       }
     }
+    {  // what the handshake sends must fit the wire's field (hal/wire/link.hpp), or keys are lost
+      size_t len = 5 + spec.name.size();  // "name=" + name, then " key=value" each
+      for (const auto& [k, v] : spec.config) len += 2 + k.size() + v.size();
+      if (len > 127)
+        fail(origin, where + ".config: " + std::to_string(len) +
+                         " characters with name=, more than the 127 the handshake carries");
+    }
     if (n.contains("devices")) {
       if (!n.at("devices").is_array()) fail(origin, where + ".devices must be an array");
       for (const json& d : n.at("devices")) {

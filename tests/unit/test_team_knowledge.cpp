@@ -128,6 +128,32 @@ TEST(TeamKnowledge, ForgetsATeammateSilentForADayAndIgnoresOldStates) {
   EXPECT_EQ(tk.stats().table_full, 2u);
 }
 
+// The surprise of a teammate's new state (issue 7, the chaser's common-mode
+// correction): new minus our prediction of it at the new state's time, once.
+// A teammate flown by the on-board model from its first state and shared 2 s
+// after our last tick, displaced by a known 3 m and 2 mm/s, gives exactly
+// that (the two-body carry over 2 s is good to centimetres).
+TEST(TeamKnowledge, ANewStateGivesItsSurpriseOnce) {
+  TeamKnowledge tk(2);
+  Flight f;  // teammate 1, as the model flies it
+  Vec3 dr, dv;
+  tk.on_state(f.at(0), 0);
+  EXPECT_FALSE(tk.take_surprise(1, dr, dv));  // nothing to compare the first with
+  for (int t = 1; t <= 100; ++t) tk.tick(t, state_at(2, t), kEnv);
+  SharedState s = f.at(102);
+  s.r = s.r + Vec3{3, 0, 0};
+  s.v = s.v + Vec3{0, 0.002, 0};
+  tk.on_state(s, 102);
+  ASSERT_TRUE(tk.take_surprise(1, dr, dv));
+  EXPECT_NEAR(dr.x, 3.0, 0.05);
+  EXPECT_NEAR(dr.y, 0.0, 0.05);
+  EXPECT_NEAR(dr.z, 0.0, 0.05);
+  EXPECT_NEAR(dv.y, 0.002, 5e-4);
+  EXPECT_FALSE(tk.take_surprise(1, dr, dv));  // once
+  EXPECT_FALSE(tk.take_surprise(9, dr, dv));  // no such teammate
+  EXPECT_EQ(tk.peer(1)->surprises, 1u);
+}
+
 // A teammate's prediction of us keeps up while it owes an ack or backs off,
 // and a tick long after the last one compares nothing until the bounded
 // catch-up is there (review findings: epochs hundreds of km apart).
