@@ -27,8 +27,12 @@ void Simulator::rtn_report(Node& n, uint64_t t_us, const orbit::Vec3& est_ecef, 
   const orbit::Vec3 n_hat = h * (1.0 / orbit::norm(h));
   const orbit::Vec3 t_hat = orbit::cross(n_hat, r_hat);
   const double t_s = static_cast<double>(t_us) / 1e6;
-  n.rtn_samples.push_back({t_s, orbit::dot(e, r_hat), orbit::dot(e, t_hat), orbit::dot(e, n_hat)});
+  const Node::RtnSample x{t_s, orbit::dot(e, r_hat), orbit::dot(e, t_hat), orbit::dot(e, n_hat)};
+  n.rtn_samples.push_back(x);
   n.sum.has_rtn = true;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "target=%s r_m=%.3f t_m=%.3f n_m=%.3f", n.spec.rtn_target.c_str(), x.r, x.t, x.n);
+  log(n, "rtn", buf);
 }
 
 // Once at the end: the converged statistics (they need the chaser's start

@@ -74,8 +74,10 @@ TEST(ConfigParse, SbandAndChaserKeys) {
   const Parsed d = parse("");
   EXPECT_EQ(d.cfg.chaser_after_s, 0u);  // a GPS satellite unless told
   EXPECT_EQ(d.cfg.sband_leader, 0u);
-  const Parsed p = parse("sband_leader=60 range_sigma_cm=50 share_tolerance_cm=100 chaser_after_s=7200");
-  EXPECT_EQ(p.applied, 4u);
+  const Parsed p =
+      parse("sband_leader=60 range_sigma_cm=50 share_tolerance_cm=100 chaser_after_s=7200 gps_sigma_cm=10");
+  EXPECT_EQ(p.applied, 5u);
+  EXPECT_EQ(p.cfg.gps_sigma_cm, 10u);
   EXPECT_EQ(p.rejected, 0u);
   EXPECT_EQ(p.cfg.sband_leader, 60u);
   EXPECT_EQ(p.cfg.range_sigma_cm, 50u);
