@@ -102,6 +102,12 @@ class OrbitEkf {
   // gated like a fix. False if gated out or degenerate.
   bool update_range(const Vec3& peer_r, double range_m, double variance_m2);
 
+  // A new process noise from now on (the chaser's, docs/navigation.md).
+  void set_process_noise(double q_pos, double q_vel) {
+    cfg_.q_pos = q_pos;
+    cfg_.q_vel = q_vel;
+  }
+
   // Moves the state by a known displacement (dr, dv), covariance unchanged:
   // a correction the filter's model could not make itself (a chaser applies
   // what a nearby teammate's shared states show its model misses).

@@ -22,6 +22,18 @@ constexpr double kCoastLagS = 2.0;
 constexpr double kMaxPropagationPerRunS = 30.0;
 // A fix this far behind the filter means the receiver's time jumped back.
 constexpr double kMaxStaleS = 60.0;
+// The chaser's process noise. The GPS filter's (EkfConfig q_pos 1e-4 m^2/s,
+// q_vel 1e-6 (m/s)^2/s) stands for the field beyond J2 the on-board model
+// misses (1.5e-4 m/s^2); while chasing, the S-band task moves the filter by
+// what a teammate's shared states show that field did (its common mode), so
+// what is left is the field's difference over a few km and the teammates'
+// own filter noise: far smaller. With the GPS filter's noise the ranges
+// (along track) would drag the radial and cross-track through the
+// covariance's correlations (docs/navigation.md, "Chaser"): in
+// vr3x_chaser_short the cross-track error was 24-46 m RMS with it, 14 m with
+// 1e-6 / 1e-9 and 7.5 m with these.
+constexpr double kChaserQPos = 1e-7;    // m^2/s
+constexpr double kChaserQVel = 1e-10;  // (m/s)^2/s
 
 }  // namespace
 
@@ -174,6 +186,7 @@ void NavTask::run(const core::RunContext& ctx) {
 void NavTask::start_chasing(uint64_t now_us) {
   chasing_ = true;
   stats_.chaser_start_us = now_us;
+  ekf_.set_process_noise(kChaserQPos, kChaserQVel);
   if (gps_power_ != nullptr) gps_power_->write(false);
   LineWriter<120> w;
   w.str("CHASER").kv("node", node_).kv("event", "start").kv("gps", "off");

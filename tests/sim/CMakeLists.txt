@@ -153,6 +153,20 @@ swarmsat_sim_test(sim_swarm_sband SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/swarm_sba
   LOG_LINES "RANGE node=littlefoot peer=59" "RANGE node=littlefoot peer=60" "SBAND node=petrie leader=58")
 set_tests_properties(sim_swarm_sband PROPERTIES TIMEOUT 600)
 
+# Issue 7, relative navigation (short; scenarios/vr3x-chaser.json is the
+# 12-hour run): cera, the S-band leader, has GPS for 40 minutes after its
+# first fix, then switches it off and keeps its filter with ranges to
+# littlefoot and petrie (0.5 m noise, their GPS 10 cm) and the common mode of
+# their shared states; its NAV error in littlefoot's truth RTN frame from one
+# orbit after the switch (seed 11: R 0.7, T 0.6, N 7.5 m RMS, 3-D 7.5 m RMS).
+swarmsat_sim_test(sim_vr3x_chaser SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_chaser_short.json
+  CHECKS "*:exit_code:EQ:0" "cera:nav_rtn_reports:GE:20" "cera:nav_rtn_r_rms_m:LE:3" "cera:nav_rtn_t_rms_m:LE:3"
+         "cera:nav_rtn_n_rms_m:LE:12" "cera:nav_rtn_rms_m:LE:12" "cera:ranging_answered:GE:3500"
+         "littlefoot:nav_conv_err_rms_m:LE:0.5" "cera:tasks.sband.overruns:EQ:0" "cera:tasks.nav.overruns:EQ:0"
+  LOG_LINES "CHASER node=cera event=start gps=off" "cera power gps off" "NAV node=cera .* src=range"
+            "SBAND node=littlefoot leader=60")
+set_tests_properties(sim_vr3x_chaser PROPERTIES TIMEOUT 300)
+
 # Radios that hear each other while the others run ahead: every window hears
 # the next slot's beacon; strict lockstep must give the very same log.
 set(MATES ${CMAKE_CURRENT_SOURCE_DIR}/teammates.json)

@@ -205,6 +205,10 @@ TEST(NavTask, ChaserSwitchesTheGpsOffAndKeepsTheFilterByTheClock) {
   EXPECT_FALSE(b.en_gps.level);
   EXPECT_EQ(b.en_gps.writes, 1);
   EXPECT_EQ(b.nav.chaser_filter(), &b.nav.filter());
+  // The chaser's process noise: far below the GPS filter's (the S-band task
+  // takes the missed field's common mode out; docs/navigation.md).
+  EXPECT_LT(b.nav.filter().config().q_vel, 0.01 * swarmsat::nav::EkfConfig{}.q_vel);
+  EXPECT_LT(b.nav.filter().config().q_pos, 0.01 * swarmsat::nav::EkfConfig{}.q_pos);
   // First fix read at about 6-7 s: the phase begins 300 s after it.
   EXPECT_NEAR(b.nav.stats().chaser_start_us / 1e6, 307, 2);
   const uint32_t used = b.nav.stats().fixes_used, skipped = b.nav.stats().fixes_skipped;
