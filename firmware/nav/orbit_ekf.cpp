@@ -223,7 +223,7 @@ int OrbitEkf<T>::update(const Vec3& r, const Vec3* v) {
 }
 
 template <class T>
-bool OrbitEkf<T>::update_range(const Vec3& peer_r, double range_m, double variance_m2) {
+bool OrbitEkf<T>::update_range(const Vec3& peer_r, double range_m, double variance_m2, bool in_plane_only) {
   if (!init_) return false;
   const Vec3 d = r_ - peer_r;  // in double: two absolute positions
   const double rho = norm(d);
@@ -231,7 +231,16 @@ bool OrbitEkf<T>::update_range(const Vec3& peer_r, double range_m, double varian
     ++stats_.rejected;
     return false;
   }
-  const T u[3] = {static_cast<T>(d.x / rho), static_cast<T>(d.y / rho), static_cast<T>(d.z / rho)};
+  Vec3 ud = d * (1.0 / rho);
+  if (in_plane_only) {
+    const Vec3 h = cross(r_, v_);
+    const double hn = norm(h);
+    if (hn > 0) {
+      const Vec3 nh = h * (1.0 / hn);
+      ud = ud - nh * dot(ud, nh);
+    }
+  }
+  const T u[3] = {static_cast<T>(ud.x), static_cast<T>(ud.y), static_cast<T>(ud.z)};
   T c[kN];
   for (int j = 0; j < kN; ++j) c[j] = P_[j][0] * u[0] + P_[j][1] * u[1] + P_[j][2] * u[2];
   const T s = c[0] * u[0] + c[1] * u[1] + c[2] * u[2] + static_cast<T>(variance_m2);

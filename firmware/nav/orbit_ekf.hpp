@@ -100,7 +100,13 @@ class OrbitEkf {
   // the teammate's position variance along the line of sight. A scalar
   // update with H = u^T on position (u the unit vector from the teammate);
   // gated like a fix. False if gated out or degenerate.
-  bool update_range(const Vec3& peer_r, double range_m, double variance_m2);
+  // in_plane_only: the sensitivity is the line of sight without its
+  // component along the filter's own orbit normal (r x v), so the range moves
+  // nothing through the cross-track directly: with teammates a few km along
+  // track that component is a few percent of the line of sight, oscillating
+  // once an orbit, and a range's small bias (calibration, a teammate's
+  // prediction) would drive the cross-track at its resonance (the chaser).
+  bool update_range(const Vec3& peer_r, double range_m, double variance_m2, bool in_plane_only = false);
 
   // A new process noise from now on (the chaser's, docs/navigation.md).
   void set_process_noise(double q_pos, double q_vel) {

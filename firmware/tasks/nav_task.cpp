@@ -96,7 +96,14 @@ void NavTask::coast(uint64_t now_us) {
   if (target - ekf_.time_s() < 1.0) return;  // fixes (or ranges) are flowing: they move the filter
   if (!chasing_ && target - ekf_.time_s() > kMaxCoastS) return;  // the next fix starts it again
   const double limit = ekf_.time_s() + kMaxPropagationPerRunS;
-  ekf_.predict_to(std::floor(target < limit ? target : limit), env_);
+  const double to = std::floor(target < limit ? target : limit);
+  if (to - env_time_s_ > 60.0 || to < env_time_s_) {  // the Sun and Moon, once a minute, fixes or not
+    const double week = std::floor(to / 604800.0);
+    const double jd = nav::julian_date_of_gps(static_cast<uint32_t>(week), to - week * 604800.0);
+    env_ = {nav::sun_position(jd), nav::moon_position(jd)};
+    env_time_s_ = to;
+  }
+  ekf_.predict_to(to, env_);
   ++stats_.coast_runs;
 }
 

@@ -630,7 +630,7 @@ void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t p
       const double tol = 0.5 * cfg_.team.tolerance_m;
       const double var = cfg_.calibration.sigma_raw_m * cfg_.calibration.sigma_raw_m +
                          cal_[idx].calibrated_variance(raw_m) + peer_var + tol * tol;
-      if (f->update_range(peer_r, cal_m, var)) {
+      if (f->update_range(peer_r, cal_m, var, true)) {  // in plane: the cross-track is the common mode's
         ++stats_.relative_updates;
         rec.flags |= flight_log::kRangeFlagChaser;
       }

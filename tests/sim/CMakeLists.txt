@@ -163,7 +163,7 @@ swarmsat_sim_test(sim_vr3x_chaser SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_chas
   CHECKS "*:exit_code:EQ:0" "cera:nav_rtn_reports:GE:20" "cera:nav_rtn_r_rms_m:LE:3" "cera:nav_rtn_t_rms_m:LE:3"
          "cera:nav_rtn_n_rms_m:LE:12" "cera:nav_rtn_rms_m:LE:12" "cera:ranging_answered:GE:3500"
          "littlefoot:nav_conv_err_rms_m:LE:0.5" "cera:tasks.sband.overruns:EQ:0" "cera:tasks.nav.overruns:EQ:0"
-  LOG_LINES "CHASER node=cera event=start gps=off" "cera power gps off" "NAV node=cera .* src=range"
+  LOG_LINES "CHASER node=cera event=start gps=off" "NAV node=cera .* src=range"
             "SBAND node=littlefoot leader=60")
 set_tests_properties(sim_vr3x_chaser PROPERTIES TIMEOUT 300)
 

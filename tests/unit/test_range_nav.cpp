@@ -123,4 +123,23 @@ TEST(RangeNav, NaNMeasurementsAreRefused) {
   EXPECT_EQ(f.stats().rejected, 3u);
 }
 
+// In plane only (the chaser, docs/navigation.md): a range whose line of
+// sight has a cross-track part moves the along-track as a full one would
+// and leaves the cross-track (the orbit normal, z here) alone.
+TEST(RangeNav, InPlaneOnlyLeavesTheCrossTrackAlone) {
+  // Orbit in the x-y plane (normal +z); a teammate 10 km ahead and 1 km out of plane.
+  const Vec3 peer{7e6, 10e3, 1e3};
+  OrbitEkf<float> full, in_plane;
+  full.initialise(0, {7e6, 0, 0}, {0, 7.5e3, 0}, true);
+  in_plane.initialise(0, {7e6, 0, 0}, {0, 7.5e3, 0}, true);
+  const double rho = norm(Vec3{7e6, 0, 0} - peer);
+  ASSERT_TRUE(full.update_range(peer, rho - 20.0, 1.0));  // 20 m closer than predicted
+  ASSERT_TRUE(in_plane.update_range(peer, rho - 20.0, 1.0, true));
+  EXPECT_GT(full.position().y, 1.0);
+  EXPECT_GT(std::fabs(full.position().z), 0.5);  // the full one moves out of plane too
+  EXPECT_NEAR(in_plane.position().y, full.position().y, 0.3);
+  EXPECT_NEAR(in_plane.position().z, 0.0, 1e-9);
+  EXPECT_NEAR(in_plane.velocity().z, 0.0, 1e-9);
+}
+
 }  // namespace
