@@ -160,6 +160,7 @@ class App final : public CommandPlant {
       return app->nav_ && app->nav_->gps_time_s(now_us, t_s);
     }
     nav::OrbitEkf<float>* relative_filter() override { return app->nav_ ? app->nav_->chaser_filter() : nullptr; }
+    double relative_since_s() const override { return app->nav_ ? app->nav_->last_fix_gps_s() : 0.0; }
   };
   SbandNav sband_nav_;
   uint8_t crosslink_key_[32] = {};

@@ -80,6 +80,7 @@ void TeamKnowledge::on_state(const SharedState& s, double now_s) {
     }
     p->surprise_r = s.r - pr;
     p->surprise_v = s.v - pv;
+    p->surprise_from_s = p->theirs.origin().t_s;
     p->surprise_pending = true;
     ++p->surprises;
   }
@@ -87,10 +88,11 @@ void TeamKnowledge::on_state(const SharedState& s, double now_s) {
   ++stats_.states_received;
 }
 
-bool TeamKnowledge::take_surprise(uint8_t id, Vec3& dr, Vec3& dv) {
+bool TeamKnowledge::take_surprise(uint8_t id, Vec3& dr, Vec3& dv, double& from_s) {
   Peer* p = find(id);
   if (p == nullptr || !p->surprise_pending) return false;
   p->surprise_pending = false;
+  from_s = p->surprise_from_s;
   dr = p->surprise_r;
   dv = p->surprise_v;
   return true;

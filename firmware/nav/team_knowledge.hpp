@@ -81,6 +81,7 @@ class TeamKnowledge {
     // model misses over the interval since its last state (and of its
     // filter's own corrections). A chaser near it misses the same field.
     Vec3 surprise_r, surprise_v;
+    double surprise_from_s = 0;  // the interval it covers: the previous state's time
     bool surprise_pending = false;
     uint32_t surprises = 0;
   };
@@ -109,7 +110,8 @@ class TeamKnowledge {
   const Peer* peer(uint8_t id) const;
   // The surprise of the teammate's latest state (Peer::surprise_r/_v), once:
   // false when none arrived since the last call.
-  bool take_surprise(uint8_t id, Vec3& dr, Vec3& dv);
+  // from_s: the start of the interval it covers (the previous state's time).
+  bool take_surprise(uint8_t id, Vec3& dr, Vec3& dv, double& from_s);
   const TeamStats& stats() const { return stats_; }
   const TeamConfig& config() const { return cfg_; }
 

@@ -72,6 +72,8 @@ class NavTask final : public core::Task, public NavStatusSource, private drivers
   // The filter to update with ranges while chasing; nullptr before (a GPS
   // filter is never coupled to ranges).
   nav::OrbitEkf<float>* chaser_filter() { return chasing_ ? &ekf_ : nullptr; }
+  // GPS seconds of the latest valid fix (0 before the first).
+  double last_fix_gps_s() const { return latest_fix_s_; }
   // GPS seconds at spacecraft time now_us, from the latest valid fix and the
   // spacecraft clock since; false before the first fix.
   bool gps_time_s(uint64_t now_us, double& t_s) const {

@@ -620,8 +620,9 @@ void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t p
   // twice. Taken with GPS too, so that the chaser starts from none pending.
   const uint8_t ref = cfg_.members[0] != cfg_.own_id ? cfg_.members[0] : cfg_.members[1];
   nav::Vec3 dr, dv;
-  const bool common = team_.take_surprise(ref, dr, dv) && nav::norm(dr) < 100.0 && nav::norm(dv) < 1.0;
-  if (rel != nullptr && common) rel->shift(dr, dv);
+  double from_s = 0;
+  const bool common = team_.take_surprise(ref, dr, dv, from_s) && nav::norm(dr) < 100.0 && nav::norm(dv) < 1.0;
+  if (rel != nullptr && common && from_s >= nav_.relative_since_s()) rel->shift(dr, dv);
   if (rel != nullptr && peer_ok) {
     nav::OrbitEkf<float>* f = rel;
     if (f->initialised() && t >= f->time_s() && t - f->time_s() < 30.0) {

@@ -77,6 +77,10 @@ class SbandNavSource {
   // ranges). Null for a satellite with GPS. Mutable: the task propagates it
   // forward to each exchange (never back) and updates it.
   virtual nav::OrbitEkf<float>* relative_filter() { return nullptr; }
+  // GPS seconds since which the relative filter has had no other source (the
+  // last GPS fix it took): a teammate's surprise over an interval that began
+  // before is not applied (the fixes corrected that part already).
+  virtual double relative_since_s() const { return 0; }
 
  protected:
   ~SbandNavSource() = default;

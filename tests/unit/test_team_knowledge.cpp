@@ -137,20 +137,22 @@ TEST(TeamKnowledge, ANewStateGivesItsSurpriseOnce) {
   TeamKnowledge tk(2);
   Flight f;  // teammate 1, as the model flies it
   Vec3 dr, dv;
+  double from = -1;
   tk.on_state(f.at(0), 0);
-  EXPECT_FALSE(tk.take_surprise(1, dr, dv));  // nothing to compare the first with
+  EXPECT_FALSE(tk.take_surprise(1, dr, dv, from));  // nothing to compare the first with
   for (int t = 1; t <= 100; ++t) tk.tick(t, state_at(2, t), kEnv);
   SharedState s = f.at(102);
   s.r = s.r + Vec3{3, 0, 0};
   s.v = s.v + Vec3{0, 0.002, 0};
   tk.on_state(s, 102);
-  ASSERT_TRUE(tk.take_surprise(1, dr, dv));
+  ASSERT_TRUE(tk.take_surprise(1, dr, dv, from));
   EXPECT_NEAR(dr.x, 3.0, 0.05);
   EXPECT_NEAR(dr.y, 0.0, 0.05);
   EXPECT_NEAR(dr.z, 0.0, 0.05);
   EXPECT_NEAR(dv.y, 0.002, 5e-4);
-  EXPECT_FALSE(tk.take_surprise(1, dr, dv));  // once
-  EXPECT_FALSE(tk.take_surprise(9, dr, dv));  // no such teammate
+  EXPECT_EQ(from, 0.0);  // since the first state
+  EXPECT_FALSE(tk.take_surprise(1, dr, dv, from));  // once
+  EXPECT_FALSE(tk.take_surprise(9, dr, dv, from));  // no such teammate
   EXPECT_EQ(tk.peer(1)->surprises, 1u);
 }
 
