@@ -130,6 +130,48 @@ TEST(Scenario, GpsSettingsParseWithTheReceiversDefaults) {
   EXPECT_EQ(s.nodes[1].gps.outages[1].first, 3000);
 }
 
+// Issue 7: the ranging noise override, the RTN target, and a node config
+// too long for the handshake (it was cut there, silently losing keys).
+TEST(Scenario, RangingNoiseRtnTargetAndConfigLength) {
+  auto msg = [](const std::string& text) {
+    try {
+      parse_scenario(text, "s.json");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const char* orbit = R"("orbit":{"altitude_km":525})";
+  const auto s = parse_scenario(std::string(R"({"nodes":[{"name":"a","devices":["sx1280"],)") + orbit +
+                                    R"(,"sband":{"ranging_noise_m":0.5}},{"name":"b","devices":["sx1280"],)" +
+                                    orbit + R"(,"rtn_target":"a"}]})",
+                                "t");
+  EXPECT_TRUE(s.nodes[0].sband.has_ranging_noise);
+  EXPECT_EQ(s.nodes[0].sband.ranging_noise_m, 0.5);
+  EXPECT_FALSE(s.nodes[1].sband.has_ranging_noise);
+  EXPECT_EQ(s.nodes[1].rtn_target, "a");
+  const swarmsat::sim::Sx1280Model::Params p = swarmsat::sim::sband_model_params(s.nodes[0].sband, 1);
+  EXPECT_EQ(swarmsat::sim::Sx1280Model::ranging_sigma_m(p.noise, 10, 812.5e3, 0, 0), 0.5);  // whatever the link
+  const auto q = swarmsat::sim::sband_model_params(s.nodes[1].sband, 1);
+  EXPECT_GT(swarmsat::sim::Sx1280Model::ranging_sigma_m(q.noise, 10, 812.5e3, 0, 0), 1.0);  // the law
+  EXPECT_NE(msg(std::string(R"({"nodes":[{"name":"a",)") + orbit + R"(,"rtn_target":"c"}]})").find("rtn_target"),
+            std::string::npos);
+  EXPECT_NE(msg(std::string(R"({"nodes":[{"name":"a",)") + orbit + R"(,"rtn_target":"a"}]})").find("rtn_target"),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"nodes":[{"name":"a","devices":["sx1280"],"sband":{"ranging_noise_m":-1}}]})")
+                .find("ranging_noise_m"),
+            std::string::npos);
+  std::string longcfg = R"({"nodes":[{"name":"a","config":{)";
+  for (int i = 0; i < 8; ++i) {
+    if (i > 0) longcfg += ",";
+    longcfg += "\"key_number_";
+    longcfg += static_cast<char>('0' + i);
+    longcfg += "\":12345";
+  }
+  longcfg += "}}]}";
+  EXPECT_NE(msg(longcfg).find("127"), std::string::npos);
+}
+
 // A tool on the other end of the socket: answers every message with what
 // `answer` returns (JSON lines ending in done).
 class FakeTool {
