@@ -18,7 +18,9 @@
 // no more fixes; it keeps the GPS-time mapping of the last fix and the
 // spacecraft clock, keeps coasting the filter (which the S-band task updates
 // with ranges to teammates through chaser_filter()) and keeps reporting it,
-// its NAV lines marked src=range.
+// its NAV lines marked src=range. Its process noise drops then (the S-band
+// task takes the common mode of the missed field out with its teammates'
+// shared states; docs/navigation.md, "Chaser").
 #pragma once
 #include <cstdint>
 
