@@ -161,6 +161,13 @@ class App final : public CommandPlant {
     }
     nav::OrbitEkf<float>* relative_filter() override { return app->nav_ ? app->nav_->chaser_filter() : nullptr; }
     double relative_since_s() const override { return app->nav_ ? app->nav_->last_fix_gps_s() : 0.0; }
+    bool latest_fix(nav::SharedState& out) const override {
+      if (!app->nav_ || !app->nav_->latest_fix(out.t_s, out.r, out.v)) return false;
+      const nav::EkfConfig& c = app->nav_->filter().config();
+      out.pos_sigma_m = static_cast<float>(c.sigma_pos_m);
+      out.vel_sigma_mps = static_cast<float>(c.sigma_vel_mps);
+      return true;
+    }
   };
   SbandNav sband_nav_;
   uint8_t crosslink_key_[32] = {};

@@ -75,8 +75,8 @@ struct Board {
   hal::Uart* gps_uart = nullptr;
   // The S-band radio (SX1280) for the S-band task (docs/sband.md). Absent:
   // no crosslink and no ranging. The host and QEMU simulation boards compose
-  // it (the simulator's "sx1280" device answers there); the flight board
-  // leaves it null until its SERCOM is composed.
+  // it (the simulator's "sx1280" device answers there), and so does the
+  // flight board (radio 2 on the shared SERCOM2 bus, bsp_samd51/README.md).
   const SbandRadioPins* sband = nullptr;
 };
 
@@ -132,6 +132,13 @@ struct AppConfig {
   // V-R3x paper's 10 cm / 1 cm/s. A filter told 10 m of fixes that are 10 cm
   // weighs them as 10 m ones: 1.7 m of error where 0.1 m is in reach.
   uint32_t gps_sigma_cm = 1000;
+  // State sharing from raw fixes instead of the filter (the thesis' baseline).
+  bool sband_share_fixes = false;
+  // The bulk link test (docs/sband.md): every sband_bulk_period_s a transfer
+  // of sband_bulk_bytes to sband_bulk_peer (0: none; 255: each teammate in turn).
+  uint8_t sband_bulk_peer = 0;
+  uint32_t sband_bulk_bytes = 32768;
+  uint32_t sband_bulk_period_s = 1800;
 };
 
 }  // namespace swarmsat::app

@@ -626,6 +626,7 @@ const SimSummary& Simulator::run() {
   write_nav_plot();
   finish_rtn_report();
   write_range_plot();
+  write_swarm_plot();
   write_flash_images();
   summary_.scenario = scenario_.name;
   summary_.seed = scenario_.seed;

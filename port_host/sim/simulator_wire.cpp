@@ -485,6 +485,12 @@ void Simulator::on_console_line(Node& n, const std::string& line) {
     }
   } else if (word == "CHASER") {  // the nav task's chaser phase began (GPS off)
     if (n.chaser_start_t_s < 0) n.chaser_start_t_s = static_cast<double>(to_u64(fields(line)["t_ms"])) / 1000.0;
+  } else if (word == "BULKTX" || word == "BULK" || word == "TEAM" || word == "SHARE") {
+    try {
+      swarm_report(n, word, fields(line));
+    } catch (const std::exception&) {
+      log(n, "swarm", "unreadable " + word + " line");
+    }
   } else if (word == "NAV") {
     try {
       nav_report(n, fields(line));
