@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include "firmware/nav/constants.hpp"
-
 #include "firmware/nav/orbit_ekf.hpp"
 
 namespace swarmsat::nav {

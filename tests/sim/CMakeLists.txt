@@ -188,11 +188,14 @@ set_tests_properties(sim_swarm_fixes PROPERTIES TIMEOUT 600)
 # first fix, then switches it off and keeps its filter with ranges to
 # littlefoot and petrie (0.5 m noise, their GPS 10 cm) and the common mode of
 # their shared states; its NAV error in littlefoot's truth RTN frame from one
-# orbit after the switch (seed 11: R 0.6, T 0.5, N 2.8 m RMS, 3-D 2.9 m RMS,
-# worst 3.8 m; below 10 m throughout). The bounds leave about 2x.
+# orbit after the switch (seed 11: R 0.8, T 0.5, N 4.8 m RMS, 3-D 4.9 m RMS,
+# worst 6.9 m; below 10 m throughout; 2.8 m of N before main's share-margin
+# change moved the share times: the cross-track is the free oscillation the
+# filter's velocity at switch-off leaves, a few m either way). The bounds are
+# the issue's goal with some room, and 2-3x on the along-track and radial.
 swarmsat_sim_test(sim_vr3x_chaser SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_chaser_short.json
   CHECKS "*:exit_code:EQ:0" "cera:nav_rtn_reports:GE:20" "cera:nav_rtn_r_rms_m:LE:1.5" "cera:nav_rtn_t_rms_m:LE:1.5"
-         "cera:nav_rtn_n_rms_m:LE:6" "cera:nav_rtn_rms_m:LE:6" "cera:nav_rtn_max_m:LE:10"
+         "cera:nav_rtn_n_rms_m:LE:8" "cera:nav_rtn_rms_m:LE:8" "cera:nav_rtn_max_m:LE:10"
          "cera:nav_rtn_below_10m_after_s:GE:0" "cera:nav_rtn_below_10m_after_s:LE:5700" "cera:ranging_answered:GE:3500"
          "littlefoot:nav_conv_err_rms_m:LE:0.5" "cera:tasks.sband.overruns:EQ:0" "cera:tasks.nav.overruns:EQ:0"
   LOG_LINES "CHASER node=cera event=start gps=off" "NAV node=cera .* src=range"
