@@ -193,7 +193,9 @@ set_tests_properties(sim_swarm_fixes PROPERTIES TIMEOUT 600)
 # change moved the share times: the cross-track is the free oscillation the
 # filter's velocity at switch-off leaves, a few m either way). The bounds are
 # the issue's goal with some room, and 2-3x on the along-track and radial.
-swarmsat_sim_test(sim_vr3x_chaser SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_chaser_short.json
+# Threads (the same event log as processes, DESIGN.md §5): about a third
+# faster on a loaded machine (28 s on an idle one, 64 s against 95 s at load 3).
+swarmsat_sim_test(sim_vr3x_chaser SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/vr3x_chaser_short.json ARGS --launch thread
   CHECKS "*:exit_code:EQ:0" "cera:nav_rtn_reports:GE:20" "cera:nav_rtn_r_rms_m:LE:1.5" "cera:nav_rtn_t_rms_m:LE:1.5"
          "cera:nav_rtn_n_rms_m:LE:8" "cera:nav_rtn_rms_m:LE:8" "cera:nav_rtn_max_m:LE:10"
          "cera:nav_rtn_below_10m_after_s:GE:0" "cera:nav_rtn_below_10m_after_s:LE:5700" "cera:ranging_answered:GE:3500"
