@@ -151,13 +151,16 @@ class App final : public CommandPlant {
   std::optional<tasks::DownlinkTask> downlink_;  // radio and log flash
   std::optional<tasks::NavTask> nav_;             // only on boards with the GPS UART
   comms::KeyRef ground_key() const;
-  // The S-band task's view of the nav task: the own estimate and GPS time.
+  // The S-band task's view of the nav task: the own estimate and GPS time,
+  // and, in a chaser's chaser phase (GPS off), the filter for its ranges.
   struct SbandNav final : tasks::SbandNavSource {
-    const App* app = nullptr;
+    App* app = nullptr;
     const nav::OrbitEkf<float>* own_filter() const override { return app->nav_ ? &app->nav_->filter() : nullptr; }
     bool gps_time_s(uint64_t now_us, double& t_s) const override {
       return app->nav_ && app->nav_->gps_time_s(now_us, t_s);
     }
+    nav::OrbitEkf<float>* relative_filter() override { return app->nav_ ? app->nav_->chaser_filter() : nullptr; }
+    double relative_since_s() const override { return app->nav_ ? app->nav_->last_fix_gps_s() : 0.0; }
     bool latest_fix(nav::SharedState& out) const override {
       if (!app->nav_ || !app->nav_->latest_fix(out.t_s, out.r, out.v)) return false;
       const nav::EkfConfig& c = app->nav_->filter().config();

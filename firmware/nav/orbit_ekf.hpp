@@ -100,7 +100,28 @@ class OrbitEkf {
   // the teammate's position variance along the line of sight. A scalar
   // update with H = u^T on position (u the unit vector from the teammate);
   // gated like a fix. False if gated out or degenerate.
-  bool update_range(const Vec3& peer_r, double range_m, double variance_m2);
+  // in_plane_only: the sensitivity is the line of sight without its
+  // component along the filter's own orbit normal (r x v), so the range moves
+  // nothing through the cross-track directly: with teammates a few km along
+  // track that component is a few percent of the line of sight, oscillating
+  // once an orbit, and a range's small bias (calibration, a teammate's
+  // prediction) would drive the cross-track at its resonance (the chaser).
+  bool update_range(const Vec3& peer_r, double range_m, double variance_m2, bool in_plane_only = false);
+
+  // A new process noise from now on (the chaser's, docs/navigation.md).
+  void set_process_noise(double q_pos, double q_vel) {
+    cfg_.q_pos = q_pos;
+    cfg_.q_vel = q_vel;
+  }
+
+  // Moves the state by a known displacement (dr, dv), covariance unchanged:
+  // a correction the filter's model could not make itself (a chaser applies
+  // what a nearby teammate's shared states show its model misses).
+  void shift(const Vec3& dr, const Vec3& dv) {
+    if (!init_) return;
+    r_ = r_ + dr;
+    v_ = v_ + dv;
+  }
 
   double time_s() const { return t_; }
   const Vec3& position() const { return r_; }

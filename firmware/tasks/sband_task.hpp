@@ -87,8 +87,15 @@ class SbandNavSource {
   virtual const nav::OrbitEkf<float>* own_filter() const = 0;
   // GPS seconds at spacecraft time now_us; false while unknown.
   virtual bool gps_time_s(uint64_t now_us, double& t_s) const = 0;
-  // The chaser's filter, updated with ranges (only used with SbandConfig::chaser).
+  // The chaser's filter, updated with ranges whenever it is not null (then
+  // no calibration pairs are taken: that filter is not independent of the
+  // ranges). Null for a satellite with GPS. Mutable: the task propagates it
+  // forward to each exchange (never back) and updates it.
   virtual nav::OrbitEkf<float>* relative_filter() { return nullptr; }
+  // GPS seconds since which the relative filter has had no other source (the
+  // last GPS fix it took): a teammate's surprise over an interval that began
+  // before is not applied (the fixes corrected that part already).
+  virtual double relative_since_s() const { return 0; }
   // The latest raw GPS fix as an inertial state with its sigmas (for
   // SbandConfig::share_fixes); false when there is none.
   virtual bool latest_fix(nav::SharedState& out) const {
