@@ -18,7 +18,8 @@ constexpr uint64_t kRadioRetryUs = 1000000;    // after a radio error
 constexpr uint64_t kTxGuardUs = 2000;          // TX must end this long before a slot
 constexpr int kMaxPacketsPerRun = 4;
 constexpr uint64_t kPollEveryUs = 1000000;     // the chip's IRQ status at least this often without DIO1
-constexpr double kShareOffsetVarM2 = 25.0;     // a fit is shared once its offset's sigma is below 5 m
+constexpr double kShareOffsetVarM2 = 25.0;
+constexpr double kReferenceMaxAgeS = 600.0;    // a teammate's shared state older than this is no range reference     // a fit is shared once its offset's sigma is below 5 m
 
 uint8_t ranging_bw_code(drivers::Sx1280Bandwidth bw) {
   switch (bw) {
@@ -593,6 +594,13 @@ void SbandTask::on_schedule(const comms::CrosslinkFrame& f, uint64_t now) {
     }
     ++stats_.step_downs;
     slot_count_ = slot_next_ = 0;  // our own pending slots, if any, are dropped
+  } else if (s.leader != leader_ && rank(s.leader) > rank(leader_) &&
+             now < last_schedule_us_ + uint64_t{cfg_.silent_cycles} * cfg_.cycle_ms * 1000) {
+    // A partitioned swarm has two leaders; one between them hears both.
+    // It follows the earlier in the rotation while that one is heard, and
+    // answers no slot of the other's (the two schedules' slots overlap).
+    ++stats_.schedules_ignored;
+    return;
   }
   if (s.leader != leader_) {
     leader_ = s.leader;
@@ -644,7 +652,12 @@ void SbandTask::on_range_result(const drivers::Sx1280RangingResult& r, uint8_t p
   nav::Vec3 peer_r{};
   double peer_var = 0;
   bool peer_ok = false;
-  if (known && tp != nullptr && tp->theirs.valid() && std::fabs(t - tp->theirs.time_s()) < 5.0) {
+  // The teammate's prediction is a reference only while it keeps sharing:
+  // out of crosslink reach it is propagated on for hours, and fitting (or
+  // navigating) against it corrupted the calibration (28 m, then 700 m RMS
+  // past 40 km in vr3x-swarm).
+  if (known && tp != nullptr && tp->theirs.valid() && std::fabs(t - tp->theirs.time_s()) < 5.0 &&
+      t - tp->theirs.origin().t_s <= kReferenceMaxAgeS) {
     peer_r = tp->theirs.position() + tp->theirs.velocity() * (t - tp->theirs.time_s());
     const double s = tp->theirs.origin().pos_sigma_m;
     peer_var = s * s;
@@ -1086,6 +1099,7 @@ void SbandTask::team_lines(uint64_t now) {
     w.str(" x_cm=").i64(static_cast<int64_t>(re.x * 100.0)).str(" y_cm=").i64(static_cast<int64_t>(re.y * 100.0));
     w.str(" z_cm=").i64(static_cast<int64_t>(re.z * 100.0));
     w.kv("age_s", static_cast<uint64_t>(t > p->theirs.origin().t_s ? t - p->theirs.origin().t_s : 0.0));
+    w.kv("heard_s", static_cast<uint64_t>(t > p->last_heard_s ? t - p->last_heard_s : 0.0));
     w.kv("tol_cm", static_cast<uint64_t>(team_.config().tolerance_m * 100.0)).kv("t_ms", now / 1000);
     console_.line(w);
   }

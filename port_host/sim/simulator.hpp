@@ -114,6 +114,10 @@ struct NodeSummary {
   RunningStats bulk_goodput_bps, bulk_goodput_10km_bps, bulk_raw_fraction;  // complete sessions
   uint64_t team_predictions = 0, team_within_tol = 0, team_within_2tol = 0;
   RunningStats team_pred_err_m;
+  // The same while in contact: the teammate heard (a state or an ack) within
+  // the last 10 min; out of crosslink reach a prediction can only age.
+  uint64_t team_contact = 0, team_contact_within_tol = 0, team_contact_within_2tol = 0;
+  RunningStats team_contact_err_m;
   uint64_t state_broadcasts = 0;
   double state_broadcast_interval_s = 0;  // mean, first to last broadcast
   // With a power model: the battery over the run, and brown-outs.

@@ -125,13 +125,14 @@ std::string format_summary(const SimSummary& s) {
       o << buf;
     }
     if (n.team_predictions || n.state_broadcasts) {
-      const double k = n.team_predictions ? 100.0 / static_cast<double>(n.team_predictions) : 0.0;
+      const double k = n.team_contact ? 100.0 / static_cast<double>(n.team_contact) : 0.0;
       std::snprintf(buf, sizeof(buf),
-                    "%-12s team knowledge: %llu state broadcasts, one every %.0f s; its predictions of teammates %.1f m "
-                    "RMS, %.1f%% within the tolerance, %.1f%% within twice it\n",
+                    "%-12s team knowledge: %llu state broadcasts, one every %.0f s; its predictions of teammates in "
+                    "contact %.1f m RMS, %.1f%% within the tolerance, %.1f%% within twice it (%llu of %llu in contact)\n",
                     n.name.c_str(), static_cast<unsigned long long>(n.state_broadcasts), n.state_broadcast_interval_s,
-                    n.team_pred_err_m.rms(), k * static_cast<double>(n.team_within_tol),
-                    k * static_cast<double>(n.team_within_2tol));
+                    n.team_contact_err_m.rms(), k * static_cast<double>(n.team_contact_within_tol),
+                    k * static_cast<double>(n.team_contact_within_2tol), static_cast<unsigned long long>(n.team_contact),
+                    static_cast<unsigned long long>(n.team_predictions));
       o << buf;
     }
   }
@@ -256,6 +257,13 @@ std::string summary_json(const SimSummary& s) {
       jn["team_within_tol_pct"] = 100.0 * static_cast<double>(n.team_within_tol) / static_cast<double>(n.team_predictions);
       jn["team_within_2tol_pct"] =
           100.0 * static_cast<double>(n.team_within_2tol) / static_cast<double>(n.team_predictions);
+      jn["team_contact_predictions"] = n.team_contact;
+      if (n.team_contact) {
+        const double k = 100.0 / static_cast<double>(n.team_contact);
+        jn["team_contact_err_rms_m"] = n.team_contact_err_m.rms();
+        jn["team_contact_within_tol_pct"] = k * static_cast<double>(n.team_contact_within_tol);
+        jn["team_contact_within_2tol_pct"] = k * static_cast<double>(n.team_contact_within_2tol);
+      }
     }
     if (n.state_broadcasts) {
       jn["state_broadcasts"] = n.state_broadcasts;

@@ -57,6 +57,12 @@ void Simulator::swarm_report(Node& n, const std::string& word, std::map<std::str
     s.team_pred_err_m.add(e);
     if (e <= tol) ++s.team_within_tol;
     if (e <= 2 * tol) ++s.team_within_2tol;
+    if (f.count("heard_s") != 0 && u64("heard_s") <= 600) {
+      ++s.team_contact;
+      s.team_contact_err_m.add(e);
+      if (e <= tol) ++s.team_contact_within_tol;
+      if (e <= 2 * tol) ++s.team_contact_within_2tol;
+    }
     n.team_samples.push_back({t_s, static_cast<size_t>(peer), e});
   } else if (word == "SHARE") {
     const double t = static_cast<double>(u64("t_ms")) / 1000.0;

@@ -174,7 +174,7 @@ swarmsat_sim_test(sim_vr3x_swarm SCENARIO ${PROJECT_SOURCE_DIR}/scenarios/vr3x-s
   CHECKS "*:exit_code:EQ:0" "*:clean_shutdown:EQ:ON" "littlefoot:ranges:GE:4280" "littlefoot:range_failures:EQ:0"
          "littlefoot:bulk_complete:EQ:6" "littlefoot:bulk_goodput_10km_min_bps:GE:50000" "petrie:bulk_data_errors:EQ:0"
          "cera:bulk_data_errors:EQ:0" "petrie:bulk_received:EQ:3" "cera:bulk_received:EQ:3"
-         "*:team_within_tol_pct:GE:80" "*:team_within_2tol_pct:GE:99" "*:state_broadcast_interval_s:GE:90"
+         "*:team_contact_within_tol_pct:GE:80" "*:team_contact_within_2tol_pct:GE:99" "*:state_broadcast_interval_s:GE:90"
          "*:tasks.sband.overruns:EQ:0" "*:nav_conv_err_rms_m:LE:4")
 set_tests_properties(sim_vr3x_swarm PROPERTIES TIMEOUT 900)
 # The baseline: raw fixes shared instead of the filter's estimate.
