@@ -937,6 +937,42 @@ TEST_F(SbandTest, SilentLeaderIsReplacedWithinThreeCyclesAndStepsBackIn) {
 
 // ---------------------------------------------------------------- faults
 
+// Littlefoot and cera out of each other's reach, petrie between them: cera
+// ends up leading its side, petrie keeps following littlefoot (the earlier
+// in the rotation) and ignores cera's schedules, so littlefoot's exchanges
+// with it go on.
+TEST_F(SbandTest, MemberBetweenTwoLeadersFollowsTheEarlier) {
+  make(3);
+  channel.link_off[0][2] = channel.link_off[2][0] = true;
+  run_until(90'000'000);
+  EXPECT_TRUE(sat(0).task.leading());
+  EXPECT_TRUE(sat(2).task.leading());
+  EXPECT_EQ(sat(1).task.leader(), 0x3A);
+  EXPECT_GT(sat(1).task.stats().schedules_ignored, 5u);
+  const tasks::SbandPeerStats* lp = sat(0).task.peer_stats(0x3B);
+  ASSERT_NE(lp, nullptr);
+  EXPECT_GE(lp->good_ranges, 15u);
+  EXPECT_LE(lp->bad_ranges, 1u);
+  // Cera's exchanges with petrie are not answered: petrie listens to littlefoot.
+  EXPECT_EQ(sat(2).task.peer_stats(0x3B)->good_ranges, 0u);
+}
+
+// Disabled (low power): the radio sleeps; enabled again, the ranging resumes.
+TEST_F(SbandTest, StopSleepsTheRadioAndStartResumes) {
+  make(2);
+  run_until(20'000'000);
+  const uint32_t before = sat(0).task.peer_stats(0x3B)->good_ranges;
+  EXPECT_GE(before, 3u);
+  sat(0).task.stop();
+  sat(0).paused = true;
+  EXPECT_EQ(sat(0).drv.state(), swarmsat::drivers::Sx1280State::sleep);
+  run_until(40'000'000);
+  sat(0).paused = false;
+  sat(0).task.start();
+  run_until(60'000'000);
+  EXPECT_GE(sat(0).task.peer_stats(0x3B)->good_ranges, before + 3);
+}
+
 TEST_F(SbandTest, StuckBusyIsCountedAndTheTaskKeepsRunning) {
   make(2);
   run_until(6'000'000);
