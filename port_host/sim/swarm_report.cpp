@@ -135,7 +135,7 @@ void Simulator::write_swarm_plot() const {
   if (!team) return;
   const double unit = run_plot_unit();
   plot::LinePlot q = run_plot("team knowledge: each prediction of a teammate against its truth");
-  plot::Panel& e = q.add_panel("prediction error [m]");
+  plot::Panel& e = q.add_panel("prediction error [m] (clipped at four times the tolerance)");
   double tol = 0;
   double t_end = 0;
   for (const auto& np : nodes_) {
@@ -157,6 +157,9 @@ void Simulator::write_swarm_plot() const {
     e.add("twice the tolerance", {0.0, t_end}, {2 * tol, 2 * tol}).color = plot::Rgb{128, 128, 128};
   }
   e.y_min = 0.0;
+  // Out of crosslink reach a prediction ages by kilometres: the axis stays
+  // where the sharing rule works.
+  if (tol > 0) e.y_max = 4 * tol;
   const std::string tpath = opt_.out_dir + "/team.png";
   if (!q.write_png(tpath)) std::fprintf(stderr, "swarmsat-sim: cannot write %s\n", tpath.c_str());
 }
