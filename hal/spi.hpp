@@ -7,6 +7,14 @@
 
 namespace hal {
 
+// One transaction of a sequence (SpiDevice::transfer_each_when): tx or rx
+// may be null as for transfer(), and may be the same buffer.
+struct SpiTransaction {
+  const uint8_t* tx;
+  uint8_t* rx;
+  size_t len;
+};
+
 // One device on an SPI bus: the bus plus its chip select. Each call is one
 // transaction with chip select held low for its whole length.
 // Buffers belong to the caller and are only used during the call.
@@ -37,6 +45,23 @@ class SpiDevice {
     const Status s = ready.wait_level(level, timeout_us);
     if (s != Status::ok) return s;
     return transfer(tx, rx, len);
+  }
+
+  // A fixed sequence of handshaked transactions: for each of t[0..n) in
+  // order, exactly what transfer_when(ready, level, timeout_us, ...) does (the
+  // bound applies to each wait on its own). Stops at the first transaction
+  // that fails and returns its status; `done` is how many completed (n on
+  // ok), and nothing after the failed one is transferred. The default is that
+  // loop; on the simulator bus the whole sequence is one request, each
+  // transfer happening at the simulated time it would as its own request.
+  virtual Status transfer_each_when(GpioPin& ready, bool level, uint32_t timeout_us, const SpiTransaction* t,
+                                    size_t n, size_t& done) {
+    done = 0;
+    for (; done < n; ++done) {
+      const Status s = transfer_when(ready, level, timeout_us, t[done].tx, t[done].rx, t[done].len);
+      if (s != Status::ok) return s;
+    }
+    return Status::ok;
   }
 
  protected:

@@ -14,6 +14,7 @@ enum class Type : uint8_t {
   spi_poll = 0x11,
   i2c_xfer = 0x12,
   spi_xfer_when = 0x13,  // spi_xfer once a pin is at a level (a radio's BUSY low)
+  spi_batch_when = 0x14,  // a sequence of spi_xfer_when, one reply
   uart_config = 0x20,  // posted
   uart_write = 0x21,   // posted
   gpio_config = 0x30,  // posted
@@ -36,6 +37,7 @@ enum class Type : uint8_t {
   // simulator -> node; every payload starts with u64 now_us
   hello_ack = 0x81,
   spi_data = 0x90,
+  spi_batch_data = 0x94,
   i2c_data = 0x92,
   gpio_level = 0xB2,
   gpio_waited = 0xB3,

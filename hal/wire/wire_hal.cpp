@@ -80,6 +80,60 @@ Status WireSpiDevice::transfer_when(GpioPin& ready, bool level, uint32_t timeout
   return Status::ok;
 }
 
+// Chunks of the sequence that fit one frame each way; a transaction too
+// long for a batch of its own goes as a spi_xfer_when.
+Status WireSpiDevice::transfer_each_when(GpioPin& ready, bool level, uint32_t timeout_us, const SpiTransaction* t,
+                                         size_t n, size_t& done) {
+  done = 0;
+  uint16_t pin = 0;
+  if (!link_.pin_id(ready, pin)) return SpiDevice::transfer_each_when(ready, level, timeout_us, t, n, done);
+  while (done < n) {
+    size_t count = 0, size = kBatchHeader;
+    while (done + count < n && size + 2 + t[done + count].len <= kMaxBatch) size += 2 + t[done + count++].len;
+    if (count == 0) {
+      const SpiTransaction& one = t[done];
+      const Status s = transfer_when(ready, level, timeout_us, one.tx, one.rx, one.len);
+      if (s != Status::ok) return s;
+      ++done;
+      continue;
+    }
+    uint8_t buf[kMaxPayload];
+    Writer w(buf, sizeof(buf));
+    w.u8(bus_);
+    w.u8(cs_);
+    w.u16(pin);
+    w.u8(level ? 1 : 0);
+    w.u32(timeout_us);
+    w.u16(static_cast<uint16_t>(count));
+    for (size_t i = 0; i < count; ++i) {
+      w.u16(static_cast<uint16_t>(t[done + i].len));
+      w.bytes(t[done + i].tx, t[done + i].len);  // null tx clocks out zeros
+    }
+    uint8_t rep[kMaxPayload];
+    size_t rlen = 0;
+    const Status s = link_.request(Type::spi_batch_when, buf, w.size(), Type::spi_batch_data, rep, sizeof(rep),
+                                   &rlen);
+    if (s != Status::ok) return s;
+    if (rlen < 3) return Status::io_error;
+    Reader r(rep, rlen);
+    const auto status = static_cast<Status>(r.u8());
+    const size_t finished = r.u16();
+    size_t expect = 3;
+    for (size_t i = 0; i < finished && i < count; ++i) expect += t[done + i].len;
+    if (finished > count || (status == Status::ok) != (finished == count) || rlen != expect) return Status::io_error;
+    for (size_t i = 0; i < finished; ++i) {
+      const SpiTransaction& x = t[done + i];
+      if (x.rx)
+        for (size_t k = 0; k < x.len; ++k) x.rx[k] = r.u8();
+      else
+        for (size_t k = 0; k < x.len; ++k) (void)r.u8();
+    }
+    done += finished;
+    if (status != Status::ok) return status;
+  }
+  return Status::ok;
+}
+
 Status WireI2cBus::transfer(uint8_t addr, const uint8_t* wdata, size_t wlen, uint8_t* rdata,
                             size_t rlen) {
   if (wlen > WireSpiDevice::kMaxTransfer || rlen > WireSpiDevice::kMaxTransfer)

@@ -51,7 +51,14 @@ class WireSpiDevice final : public SpiDevice {
   // the default, wait_level() then transfer().
   Status transfer_when(GpioPin& ready, bool level, uint32_t timeout_us, const uint8_t* tx, uint8_t* rx,
                        size_t len) override;
+  // One spi_batch_when request per chunk that fits a frame (kMaxBatch bytes
+  // of request: a header, then u16 length and the bytes of each
+  // transaction); otherwise, or for a pin of another backend, the default.
+  Status transfer_each_when(GpioPin& ready, bool level, uint32_t timeout_us, const SpiTransaction* t, size_t n,
+                            size_t& done) override;
   static constexpr size_t kMaxTransfer = kMaxPayload - 32;
+  static constexpr size_t kBatchHeader = 11;  // bus, cs, pin, level, timeout, count
+  static constexpr size_t kMaxBatch = kMaxPayload - 32;
 
  private:
   Link& link_;

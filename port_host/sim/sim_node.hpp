@@ -64,6 +64,18 @@ struct Simulator::Blocked {
   std::function<bool(uint64_t now)> check;
 };
 
+// A spi_batch_when in progress (Simulator::run_batch).
+struct Simulator::SpiBatch {
+  SpiModel* m = nullptr;
+  uint16_t pin = 0;
+  bool level = false;
+  uint32_t timeout_us = 0;
+  std::vector<std::vector<uint8_t>> tx;
+  size_t done = 0;
+  std::vector<uint8_t> reply;  // status, u16 done, the received bytes so far
+  bool waiting = false;        // inside wait_level's first call
+};
+
 struct Simulator::Node {
   size_t index = 0;
   NodeSpec spec;
@@ -82,6 +94,10 @@ struct Simulator::Node {
   uint32_t wait_mask = 0;
   uint32_t pending = 0;
   Blocked blocked;
+  // The rest of a request that went on after a blocked wait (spi_batch_when):
+  // run by serve() before the next frame is read, where the node's next
+  // request would have been handled had it been a request of its own.
+  std::function<void()> resume;
   uint64_t requests_since_wait = 0;
   bool shutting_down = false;
   int bye_code = -1;

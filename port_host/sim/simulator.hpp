@@ -146,6 +146,7 @@ class Simulator {
 
  private:
   struct Blocked;
+  struct SpiBatch;
   struct Node;
 
   void launch(Node& n, hal::ResetCause cause);
@@ -160,6 +161,9 @@ class Simulator {
   void handle(Node& n, const hal::wire::FrameView& f);
   // A pin handshake answered through `reply` (ok or timeout), now or once the node is unblocked.
   void wait_level(Node& n, uint16_t pin, bool level, uint32_t timeout_us, std::function<void(hal::Status)> reply);
+  // spi_batch_when: the transactions from b->done on, each as its own spi_xfer_when.
+  void run_batch(Node& n, const std::shared_ptr<SpiBatch>& b);
+  bool finish_batch_step(Node& n, SpiBatch& b, hal::Status s);
   void send(Node& n, hal::wire::Type type, const std::vector<uint8_t>& body);
   void send_wake(Node& n, uint32_t fired);
   void on_console_line(Node& n, const std::string& line);

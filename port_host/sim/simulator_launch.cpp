@@ -42,6 +42,7 @@ void Simulator::launch(Node& n, hal::ResetCause cause) {
   }
   ::fcntl(n.rfd, F_SETFL, ::fcntl(n.rfd, F_GETFL) | O_NONBLOCK);
   n.state = Node::State::running;
+  n.resume = nullptr;  // a sequence of the previous life ends with it
   ++n.sum.boots;
   log(n, "start", std::string("kind=") + n.spec.kind + " reset=" + hal::to_string(cause));
   n.reset_cause = cause;  // told to the node in the handshake

@@ -142,6 +142,13 @@ bool Simulator::handshake(Node& n) {
 
 void Simulator::serve(Node& n) {
   while (n.state == Node::State::running) {
+    if (n.resume) {
+      const auto resume = std::move(n.resume);
+      n.resume = nullptr;
+      n.devices.advance_to(n.local_us);  // as handle() does for a request
+      resume();
+      continue;
+    }
     FrameView f{};
     if (!read_frame(n, f)) {
       n.sum.wire_errors += n.decoder.stats().bad_crc + n.decoder.stats().oversized;
@@ -207,6 +214,54 @@ void Simulator::wait_level(Node& n, uint16_t pin, bool level, uint32_t timeout_u
     n.blocked = Blocked{deadline, check};
     n.state = Node::State::blocked;
   }
+}
+
+// spi_batch_when: each transaction exactly as a spi_xfer_when of its own
+// would be handled, one after the other: its BUSY wait through wait_level
+// from the node's time after the previous transfer, under the horizon that
+// the previous reply would have granted. A wait that blocks resumes the
+// sequence where the node's next request would have been served (Node::resume).
+void Simulator::run_batch(Node& n, const std::shared_ptr<SpiBatch>& b) {
+  while (b->done < b->tx.size()) {
+    if (b->done > 0) n.devices.advance_to(n.local_us);  // as handle() does for a request
+    b->waiting = true;
+    bool now = false;
+    Status result = Status::ok;
+    wait_level(n, b->pin, b->level, b->timeout_us, [this, &n, b, &now, &result](Status s) {
+      if (b->waiting) {  // answered at once: the loop goes on
+        now = true;
+        result = s;
+        return;
+      }
+      // Answered from the blocked wait: this transaction now, the rest from serve().
+      if (finish_batch_step(n, *b, s)) n.resume = [this, &n, b] { run_batch(n, b); };
+    });
+    b->waiting = false;
+    if (!now || !finish_batch_step(n, *b, result)) return;
+  }
+  send(n, Type::spi_batch_data, b->reply);  // an empty sequence
+}
+
+// One transaction after its wait: the transfer at the node's time, or the
+// reply with the failure. False once the sequence replied.
+bool Simulator::finish_batch_step(Node& n, SpiBatch& b, Status s) {
+  if (s == Status::ok) {
+    const std::vector<uint8_t>& tx = b.tx[b.done];
+    const size_t at = b.reply.size();
+    b.reply.resize(at + tx.size());
+    n.devices.advance_to(n.local_us);
+    b.m->transfer(n.local_us, tx.data(), b.reply.data() + at, tx.size());
+    ++b.done;
+  }
+  if (s == Status::ok && b.done < b.tx.size()) {
+    n.horizon_us = horizon(n);  // as the reply to this one would have granted
+    return true;
+  }
+  b.reply[0] = static_cast<uint8_t>(s);
+  b.reply[1] = static_cast<uint8_t>(b.done);
+  b.reply[2] = static_cast<uint8_t>(b.done >> 8);
+  send(n, Type::spi_batch_data, b.reply);
+  return false;
 }
 
 void Simulator::handle(Node& n, const FrameView& f) {
@@ -284,6 +339,32 @@ void Simulator::handle(Node& n, const FrameView& f) {
         }
         send(n, Type::spi_data, body);
       });
+      break;
+    }
+    case Type::spi_batch_when: {
+      const uint8_t bus = r.u8(), cs = r.u8();
+      const uint16_t pin = r.u16();
+      const bool level = r.u8() != 0;
+      const uint32_t timeout = r.u32();
+      const uint16_t count = r.u16();
+      auto b = std::make_shared<SpiBatch>();
+      b->m = n.devices.spi(bus, cs);
+      b->pin = pin;
+      b->level = level;
+      b->timeout_us = timeout;
+      for (uint16_t i = 0; i < count && !r.failed(); ++i) {
+        const uint16_t len = r.u16();
+        const uint8_t* p = r.bytes(len);
+        if (p) b->tx.emplace_back(p, p + len);
+      }
+      if (r.failed() || b->tx.size() != count) break;  // counted as a short frame below
+      if (!b->m) {
+        std::vector<uint8_t> body{static_cast<uint8_t>(Status::no_device), 0, 0};
+        send(n, Type::spi_batch_data, body);
+        break;
+      }
+      b->reply.assign(3, 0);
+      run_batch(n, b);
       break;
     }
     case Type::spi_poll: {

@@ -195,13 +195,72 @@ Status Sx1280::wake() {
 // once BUSY is low (bounded; one request on the simulator bus); the status
 // byte reports the previous command.
 Status Sx1280::transact(const uint8_t* tx, uint8_t* rx, size_t len) {
+  if (batch_open_) {
+    if (len > kBatchBytes) return Status::invalid_argument;
+    if ((batch_count_ == kBatchMax || len > kBatchBytes - batch_used_)) {
+      const Status f = flush_batch();
+      if (f != Status::ok) return f;
+    }
+    for (size_t i = 0; i < len; ++i) batch_bytes_[batch_used_ + i] = tx[i];
+    Queued& q = batch_[batch_count_++];
+    q = Queued{static_cast<uint16_t>(batch_used_), static_cast<uint16_t>(len), nullptr, 0, 0};
+    batch_used_ += len;
+    return Status::ok;
+  }
   Status s = Status::ok;
   if (asleep_ && (s = wake()) != Status::ok) return s;
   if ((s = spi_.transfer_when(busy_, false, kBusyTimeoutUs, tx, rx, len)) != Status::ok) {
     ++(s == Status::timeout ? counters_.busy_timeouts : counters_.spi_errors);
     return s;
   }
-  const uint8_t st = rx[0];
+  return check_status(rx[0]);
+}
+
+// A queued read: its answer bytes [off, off + n) go to `out` at the flush.
+Status Sx1280::queue(size_t len, uint8_t* out, size_t off, size_t n) {
+  const Status s = transact(buf_, buf_, len);
+  if (s != Status::ok) return s;
+  Queued& q = batch_[batch_count_ - 1];
+  q.out = out;
+  q.out_off = static_cast<uint16_t>(off);
+  q.out_n = static_cast<uint16_t>(n);
+  return s;
+}
+
+void Sx1280::begin_batch() {
+  batch_open_ = true;
+  batch_count_ = batch_used_ = 0;
+}
+
+Status Sx1280::end_batch(Status s) {
+  if (s == Status::ok) s = flush_batch();
+  batch_open_ = false;
+  batch_count_ = batch_used_ = 0;
+  return s;
+}
+
+// The queued transactions as one transfer_each_when, in place; then each
+// answer as transact() checks one, up to the first failure.
+Status Sx1280::flush_batch() {
+  const size_t n = batch_count_;
+  batch_count_ = batch_used_ = 0;  // the queue is empty whatever happens
+  if (n == 0) return Status::ok;
+  Status s = Status::ok;
+  if (asleep_ && (s = wake()) != Status::ok) return s;
+  for (size_t i = 0; i < n; ++i) batch_tx_[i] = {batch_bytes_ + batch_[i].off, batch_bytes_ + batch_[i].off, batch_[i].len};
+  size_t done = 0;
+  const Status xfer = spi_.transfer_each_when(busy_, false, kBusyTimeoutUs, batch_tx_, n, done);
+  for (size_t i = 0; i < done && i < n; ++i) {
+    const Queued& q = batch_[i];
+    if ((s = check_status(batch_bytes_[q.off])) != Status::ok) return s;
+    for (size_t k = 0; q.out && k < q.out_n; ++k) q.out[k] = batch_bytes_[q.off + q.out_off + k];
+  }
+  if (xfer != Status::ok) ++(xfer == Status::timeout ? counters_.busy_timeouts : counters_.spi_errors);
+  return xfer;
+}
+
+// The status byte of an answer: the previous command's outcome.
+Status Sx1280::check_status(uint8_t st) {
   if (st == 0x00 || st == 0xFF) {
     ++counters_.bad_status;
     return Status::io_error;
@@ -223,6 +282,7 @@ Status Sx1280::read_command(uint8_t op, uint8_t* out, size_t n) {
   if (n > sizeof(buf_) - 2) return Status::invalid_argument;
   for (size_t i = 0; i < n + 2; ++i) buf_[i] = 0;
   buf_[0] = op;
+  if (batch_open_) return queue(n + 2, out, 2, n);
   const Status s = transact(buf_, buf_, n + 2);
   if (s != Status::ok) return s;
   for (size_t i = 0; i < n; ++i) out[i] = buf_[2 + i];
@@ -244,6 +304,7 @@ Status Sx1280::read_regs(uint16_t addr, uint8_t* out, size_t n) {
   buf_[0] = reg::kReadRegister;
   buf_[1] = static_cast<uint8_t>(addr >> 8);
   buf_[2] = static_cast<uint8_t>(addr);
+  if (batch_open_) return queue(n + 4, out, 4, n);
   const Status s = transact(buf_, buf_, n + 4);
   if (s != Status::ok) return s;
   for (size_t i = 0; i < n; ++i) out[i] = buf_[4 + i];
@@ -391,13 +452,18 @@ Status Sx1280::configure(const Sx1280LoraConfig& cfg) {
   const uint32_t errors = counters_.command_errors;
   const Sx1280LoraConfig old = cfg_;
   cfg_ = cfg;  // modem() reads the ramp from it
+  // Two batches: the read-modify-write of the FEC register splits them.
+  begin_batch();
   Status s = modem(reg::kPacketTypeLora, cfg.spreading_factor, cfg.bandwidth, cfg.coding_rate,
                    cfg.preamble_symbols, 255, cfg.crc, cfg.invert_iq, cfg.frequency_hz, cfg.power_dbm);
   uint8_t fec = 0;
   if (s == Status::ok) s = read_regs(reg::kRegFreqErrorCorrection, &fec, 1);
+  s = end_batch(s);
+  begin_batch();
   if (s == Status::ok) s = write_reg(reg::kRegFreqErrorCorrection, static_cast<uint8_t>(fec | 0x01));
   uint8_t type = 0;
   if (s == Status::ok) s = read_command(reg::kGetPacketType, &type, 1);  // also reports the last command
+  s = end_batch(s);
   state_ = Sx1280State::standby;
   if (s != Status::ok) {
     cfg_ = old;
@@ -445,6 +511,7 @@ Result<uint32_t> Sx1280::start_tx(const uint8_t* data, size_t len) {
     ++counters_.bad_length;
     return Status::invalid_argument;
   }
+  begin_batch();
   Status s = command1(reg::kSetStandby, reg::kStandbyRc);  // also ends a reception
   state_ = Sx1280State::standby;
   if (s == Status::ok) {
@@ -459,6 +526,7 @@ Result<uint32_t> Sx1280::start_tx(const uint8_t* data, size_t len) {
     s = set_irq(reg::kIrqTxDone | reg::kIrqRxTxTimeout, reg::kIrqTxDone | reg::kIrqRxTxTimeout);
   if (s == Status::ok) s = clear_irq();
   if (s == Status::ok) s = set_timeout_cmd(reg::kSetTx, 0, false);  // the driver keeps the deadline
+  s = end_batch(s);
   if (s != Status::ok) {
     (void)command1(reg::kSetStandby, reg::kStandbyRc);
     return s;
@@ -506,12 +574,14 @@ Status Sx1280::start_rx(uint32_t timeout_us) {
   }
   constexpr uint16_t kMask = reg::kIrqRxDone | reg::kIrqCrcError | reg::kIrqHeaderValid |
                              reg::kIrqHeaderError | reg::kIrqRxTxTimeout;
+  begin_batch();
   Status s = command1(reg::kSetStandby, reg::kStandbyRc);
   state_ = Sx1280State::standby;
   if (s == Status::ok) s = packet_params(cfg_.preamble_symbols, 255, cfg_.crc, cfg_.invert_iq);
   if (s == Status::ok) s = set_irq(kMask, reg::kIrqRxDone | reg::kIrqRxTxTimeout);
   if (s == Status::ok) s = clear_irq();
   if (s == Status::ok) s = set_timeout_cmd(reg::kSetRx, timeout_us, timeout_us == 0);
+  s = end_batch(s);
   if (s != Status::ok) {
     (void)command1(reg::kSetStandby, reg::kStandbyRc);
     return s;
@@ -566,12 +636,13 @@ Result<Sx1280Packet> Sx1280::read_packet(uint8_t* buf, size_t cap) {
   for (size_t i = 0; i < size_t{length} + 3; ++i) buf_[i] = 0;
   buf_[0] = reg::kReadBuffer;
   buf_[1] = start;
-  if ((s = transact(buf_, buf_, size_t{length} + 3)) != Status::ok) return s;
-  for (size_t i = 0; i < length; ++i) buf[i] = buf_[3 + i];
   uint8_t ps[5] = {};
   uint8_t fei[3] = {};
-  if ((s = read_command(reg::kGetPacketStatus, ps, 5)) != Status::ok) return s;
-  if ((s = read_regs(reg::kRegFei, fei, 3)) != Status::ok) return s;
+  begin_batch();  // the payload, the packet status and the frequency error in one
+  s = queue(size_t{length} + 3, buf, 3, length);
+  if (s == Status::ok) s = read_command(reg::kGetPacketStatus, ps, 5);
+  if (s == Status::ok) s = read_regs(reg::kRegFei, fei, 3);
+  if ((s = end_batch(s)) != Status::ok) return s;
   Sx1280Packet p;
   p.length = length;
   p.raw_rssi = ps[0];
@@ -609,6 +680,7 @@ Status Sx1280::start_ranging(const Sx1280RangingConfig& rc, bool master, uint32_
   }
   const uint32_t errors = counters_.command_errors;
   state_ = Sx1280State::standby;
+  begin_batch();  // one batch for the master; the slave's address width read splits its sequence
   Status s = modem(reg::kPacketTypeRanging, rc.spreading_factor, rc.bandwidth, rc.coding_rate,
                    rc.preamble_symbols, 0, true, false, rc.frequency_hz, rc.power_dbm);
   const uint16_t cal = calibration(rc.spreading_factor, rc.bandwidth);
@@ -631,6 +703,8 @@ Status Sx1280::start_ranging(const Sx1280RangingConfig& rc, bool master, uint32_
     uint8_t width = 0;
     if (s == Status::ok) s = write_regs(reg::kRegRangingDeviceAddr, addr, 4);
     if (s == Status::ok) s = read_regs(reg::kRegRangingIdCheckLength, &width, 1);
+    s = end_batch(s);
+    begin_batch();
     const uint8_t code = static_cast<uint8_t>(rc.address_bits / 8 - 1);
     if (s == Status::ok)
       s = write_reg(reg::kRegRangingIdCheckLength, static_cast<uint8_t>((width & 0x3F) | (code << 6)));
@@ -643,6 +717,7 @@ Status Sx1280::start_ranging(const Sx1280RangingConfig& rc, bool master, uint32_
     uint8_t probe[1] = {reg::kGetStatus};  // reports the last command's status
     s = transact(probe, probe, 1);
   }
+  s = end_batch(s);
   if (s == Status::ok && counters_.command_errors != errors) {
     ++counters_.mode_errors;
     s = Status::io_error;
@@ -690,16 +765,23 @@ Result<Sx1280RangingResult> Sx1280::finish_ranging() {
     uint8_t v = 0;
     uint8_t res[4] = {};
     uint8_t fei[3] = {};
+    // Three batches: each read-modify-write ends one.
+    begin_batch();
     Status s = command1(reg::kSetStandby, reg::kStandbyXosc);
     if (s == Status::ok) s = read_regs(reg::kRegRangingFreeze, &v, 1);
+    s = end_batch(s);
+    begin_batch();
     if (s == Status::ok)
       s = write_reg(reg::kRegRangingFreeze, static_cast<uint8_t>(v | reg::kRangingFreezeBit));
     if (s == Status::ok) s = read_regs(reg::kRegRangingResultMux, &v, 1);
+    s = end_batch(s);
+    begin_batch();
     if (s == Status::ok)
       s = write_reg(reg::kRegRangingResultMux, static_cast<uint8_t>(v & reg::kResultMuxMask));
     if (s == Status::ok) s = read_regs(reg::kRegRangingResult, res, 4);
     if (s == Status::ok) s = read_regs(reg::kRegFei, fei, 3);
     if (s == Status::ok) s = command1(reg::kSetStandby, reg::kStandbyRc);
+    s = end_batch(s);
     if (s != Status::ok) return fail_ranging(s);
     r.raw = sign_extend24((uint32_t{res[0]} << 16) | (uint32_t{res[1]} << 8) | res[2]);
     r.distance_mm = raw_to_mm(r.raw, r.bandwidth);

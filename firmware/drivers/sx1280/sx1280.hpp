@@ -7,6 +7,10 @@
 //    a BUSY that does not fall is a `timeout` status, counted in
 //    busy_timeouts, and the command is not sent (any other failure of that
 //    call counts in spi_errors);
+//  - a fixed sequence (start_tx, start_rx, start_ranging, configure and
+//    restore, the ranging result) is collected in a small batch and sent as
+//    one SpiDevice::transfer_each_when (one request on the simulator bus);
+//    each transaction's status byte is checked as a single command's is;
 //  - after sleep the first transaction only wakes the chip, then BUSY is
 //    waited for (bounded) as above;
 //  - TX, RX and ranging are split: start_*() programs the chip and returns;
@@ -242,6 +246,15 @@ class Sx1280 {
 
  private:
   Status transact(const uint8_t* tx, uint8_t* rx, size_t len);
+  Status check_status(uint8_t st);
+  // Between begin_batch() and end_batch() transact() and the helpers queue
+  // their transactions (ok; a read's result lands in `out` at the flush) and
+  // a full batch is flushed on the way. end_batch(s) flushes when s is ok,
+  // else drops the rest, and returns the first failure.
+  void begin_batch();
+  Status end_batch(Status s);
+  Status queue(size_t len, uint8_t* out, size_t out_off, size_t out_n);
+  Status flush_batch();
   Status command(uint8_t op, const uint8_t* params, size_t n);
   Status command1(uint8_t op, uint8_t p) { return command(op, &p, 1); }
   Status read_command(uint8_t op, uint8_t* out, size_t n);
@@ -281,6 +294,18 @@ class Sx1280 {
   uint64_t deadline_us_ = 0;
   uint16_t overrides_[3][6] = {};  // 0 = use the table
   uint8_t buf_[4 + 256] = {};      // one SPI transaction: opcode, address / offset, NOP, data
+  static constexpr size_t kBatchMax = 16;     // start_ranging (master) is 15 transactions
+  static constexpr size_t kBatchBytes = 320;  // start_tx with a 255-byte packet: 283
+  struct Queued {
+    uint16_t off = 0, len = 0;
+    uint8_t* out = nullptr;  // a read's destination, bytes [out_off, out_off + out_n) of the answer
+    uint16_t out_off = 0, out_n = 0;
+  };
+  bool batch_open_ = false;
+  size_t batch_count_ = 0, batch_used_ = 0;
+  Queued batch_[kBatchMax] = {};
+  hal::SpiTransaction batch_tx_[kBatchMax] = {};
+  uint8_t batch_bytes_[kBatchBytes] = {};
 };
 
 }  // namespace swarmsat::drivers
