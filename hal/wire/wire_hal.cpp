@@ -13,6 +13,15 @@ Status ask(Link& link, Type type, const uint8_t* payload, size_t len, Type expec
   return static_cast<Status>(rep[0]);
 }
 
+// The head of spi_xfer_when and spi_batch_when: the device and the handshake.
+void put_when(Writer& w, uint8_t bus, uint8_t cs, uint16_t pin, bool level, uint32_t timeout_us) {
+  w.u8(bus);
+  w.u8(cs);
+  w.u16(pin);
+  w.u8(level ? 1 : 0);
+  w.u32(timeout_us);
+}
+
 }  // namespace
 
 Status WireSpiDevice::transfer(const uint8_t* tx, uint8_t* rx, size_t len) {
@@ -63,11 +72,7 @@ Status WireSpiDevice::transfer_when(GpioPin& ready, bool level, uint32_t timeout
   if (len > kMaxTransfer) return Status::invalid_argument;
   uint8_t buf[kMaxPayload];
   Writer w(buf, sizeof(buf));
-  w.u8(bus_);
-  w.u8(cs_);
-  w.u16(pin);
-  w.u8(level ? 1 : 0);
-  w.u32(timeout_us);
+  put_when(w, bus_, cs_, pin, level, timeout_us);
   w.bytes(tx, len);
   uint8_t rep[kMaxPayload];
   size_t rlen = 0;
@@ -99,11 +104,7 @@ Status WireSpiDevice::transfer_each_when(GpioPin& ready, bool level, uint32_t ti
     }
     uint8_t buf[kMaxPayload];
     Writer w(buf, sizeof(buf));
-    w.u8(bus_);
-    w.u8(cs_);
-    w.u16(pin);
-    w.u8(level ? 1 : 0);
-    w.u32(timeout_us);
+    put_when(w, bus_, cs_, pin, level, timeout_us);
     w.u16(static_cast<uint16_t>(count));
     for (size_t i = 0; i < count; ++i) {
       w.u16(static_cast<uint16_t>(t[done + i].len));

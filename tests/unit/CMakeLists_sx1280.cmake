@@ -9,3 +9,4 @@ swarmsat_unit_test(test_sim_sband LIBS swarmsat_sim)
 swarmsat_unit_test(test_sim_sband_e2e LIBS swarmsat_firmware swarmsat_sim swarmsat_node)
 # SpiDevice::transfer_when over the wire (spi_xfer_when) against the SX1280 model's BUSY.
 swarmsat_unit_test(test_sim_spi_when LIBS swarmsat_firmware swarmsat_sim swarmsat_node)
+swarmsat_unit_test(test_sim_spi_batch LIBS swarmsat_firmware swarmsat_sim swarmsat_node)

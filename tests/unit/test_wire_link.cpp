@@ -510,6 +510,114 @@ TEST(WireLink, TransferWhenOnAnotherPinWaitsThroughItThenTransfers) {
             (std::vector<Type>{Type::spi_xfer, Type::gpio_wait_level, Type::spi_xfer}));
 }
 
+// ------------------------------------------------------------------ transfer_each_when
+
+TEST(WireLink, TransferEachWhenIsOneRequestInOrderWithTheLengths) {
+  FakeSim sim;
+  Link link(sim);
+  hal::wire::WireGpioPin busy(link, 0x0104, 0);
+  hal::wire::WireSpiDevice radio(link, 1, 3);
+  uint8_t a[2] = {0x80, 0x00}, b[1] = {0xC0}, c[3] = {0x1B, 0x00, 0x00};
+  const hal::SpiTransaction t[3] = {{a, a, 2}, {b, b, 1}, {c, c, 3}};
+  sim.reply(Type::spi_batch_data, 40, {static_cast<uint8_t>(Status::ok), 3, 0, 0x11, 0x12, 0x21, 0x31, 0x32, 0x33});
+  size_t done = 99;
+  ASSERT_EQ(radio.transfer_each_when(busy, false, 10000, t, 3, done), Status::ok);
+  EXPECT_EQ(done, 3u);
+  EXPECT_EQ((Bytes{a[0], a[1], b[0], c[0], c[1], c[2]}), (Bytes{0x11, 0x12, 0x21, 0x31, 0x32, 0x33}));
+  const auto all = sim.all_frames();
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].type, Type::spi_batch_when);
+  // bus, cs, u16 pin, u8 level, u32 timeout, u16 count, then u16 length and bytes of each
+  EXPECT_EQ(all[0].payload, (Bytes{1, 3, 0x04, 0x01, 0, 0x10, 0x27, 0, 0, 3, 0, 2, 0, 0x80, 0x00, 1, 0, 0xC0, 3, 0,
+                                   0x1B, 0x00, 0x00}));
+  EXPECT_EQ(link.stats().requests, 1u);
+  EXPECT_EQ(link.now_us(), 40u);
+}
+
+TEST(WireLink, TransferEachWhenStopsAtATimeoutInTheMiddle) {
+  FakeSim sim;
+  Link link(sim);
+  hal::wire::WireGpioPin busy(link, 0x0104, 0);
+  hal::wire::WireSpiDevice radio(link, 1, 3);
+  uint8_t a[2] = {0x80, 0x00}, b[2] = {0x81, 0x00}, c[2] = {0x82, 0x00};
+  const hal::SpiTransaction t[3] = {{a, a, 2}, {b, b, 2}, {c, c, 2}};
+  // The first went through; BUSY never fell for the second.
+  sim.reply(Type::spi_batch_data, 10040, {static_cast<uint8_t>(Status::timeout), 1, 0, 0x11, 0x12});
+  size_t done = 99;
+  EXPECT_EQ(radio.transfer_each_when(busy, false, 10000, t, 3, done), Status::timeout);
+  EXPECT_EQ(done, 1u);
+  EXPECT_EQ(a[0], 0x11);
+  EXPECT_EQ(b[0], 0x81);  // untouched
+  EXPECT_EQ(c[0], 0x82);
+  // Answers that do not fit the question break nothing but the call.
+  sim.reply(Type::spi_batch_data, 10041, {static_cast<uint8_t>(Status::ok), 1, 0, 0x11, 0x12});  // ok but 1 of 3
+  EXPECT_EQ(radio.transfer_each_when(busy, false, 10000, t, 3, done), Status::io_error);
+  sim.reply(Type::spi_batch_data, 10042, {static_cast<uint8_t>(Status::ok), 3, 0, 0x11});  // too short
+  EXPECT_EQ(radio.transfer_each_when(busy, false, 10000, t, 3, done), Status::io_error);
+  sim.reply(Type::spi_batch_data, 10043, {static_cast<uint8_t>(Status::no_device), 0, 0});
+  EXPECT_EQ(radio.transfer_each_when(busy, false, 10000, t, 3, done), Status::no_device);
+  EXPECT_EQ(done, 0u);
+  EXPECT_FALSE(link.broken());
+}
+
+TEST(WireLink, TransferEachWhenSplitsWhatDoesNotFitOneFrame) {
+  FakeSim sim;
+  Link link(sim);
+  hal::wire::WireGpioPin busy(link, 0x0104, 0);
+  hal::wire::WireSpiDevice radio(link, 1, 3);
+  constexpr size_t kLen = 400;  // two fit a frame, three do not
+  static uint8_t buf[3][kLen];
+  hal::SpiTransaction t[3];
+  for (size_t i = 0; i < 3; ++i) {
+    for (size_t k = 0; k < kLen; ++k) buf[i][k] = static_cast<uint8_t>(i + 1);
+    t[i] = {buf[i], buf[i], kLen};
+  }
+  Bytes first{static_cast<uint8_t>(Status::ok), 2, 0};
+  first.insert(first.end(), 2 * kLen, 0xA0);
+  Bytes second{static_cast<uint8_t>(Status::ok), 1, 0};
+  second.insert(second.end(), kLen, 0xB0);
+  sim.reply(Type::spi_batch_data, 50, first);
+  sim.reply(Type::spi_batch_data, 60, second);
+  size_t done = 0;
+  ASSERT_EQ(radio.transfer_each_when(busy, false, 10000, t, 3, done), Status::ok);
+  EXPECT_EQ(done, 3u);
+  const auto all = sim.all_frames();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].payload[9], 2);  // count
+  EXPECT_EQ(all[1].payload[9], 1);
+  EXPECT_EQ(all[1].payload[13], 3);  // the third transaction's first byte
+  EXPECT_EQ(buf[1][kLen - 1], 0xA0);
+  EXPECT_EQ(buf[2][0], 0xB0);
+  // A timeout in the first part: the second is never sent.
+  Bytes fail{static_cast<uint8_t>(Status::timeout), 1, 0};
+  fail.insert(fail.end(), kLen, 0xC0);
+  sim.reply(Type::spi_batch_data, 70, fail);
+  EXPECT_EQ(radio.transfer_each_when(busy, false, 10000, t, 3, done), Status::timeout);
+  EXPECT_EQ(done, 1u);
+  EXPECT_EQ(sim.all_frames().size(), 3u);
+}
+
+TEST(WireLink, TransferEachWhenOnAnotherPinIsTheLoopOfTransferWhen) {
+  FakeSim sim;
+  Link link(sim);
+  hal::wire::WireSpiDevice radio(link, 1, 3);
+  ScriptedPin pin;
+  uint8_t a[1] = {0xC0}, b[1] = {0xC0};
+  const hal::SpiTransaction t[2] = {{a, a, 1}, {b, b, 1}};
+  sim.reply(Type::spi_data, 7, {static_cast<uint8_t>(Status::ok), 0x42});
+  sim.reply(Type::spi_data, 8, {static_cast<uint8_t>(Status::ok), 0x43});
+  size_t done = 0;
+  ASSERT_EQ(radio.transfer_each_when(pin, false, 1234, t, 2, done), Status::ok);
+  EXPECT_EQ(done, 2u);
+  EXPECT_EQ(pin.waits, 2);
+  EXPECT_EQ(b[0], 0x43);
+  EXPECT_EQ(types_of(sim.all_frames()), (std::vector<Type>{Type::spi_xfer, Type::spi_xfer}));
+  pin.answer = Status::timeout;
+  EXPECT_EQ(radio.transfer_each_when(pin, false, 1234, t, 2, done), Status::timeout);
+  EXPECT_EQ(done, 0u);
+  EXPECT_EQ(sim.all_frames().size(), 2u);
+}
+
 TEST(WireLink, PinsRegisterWithTheirLink) {
   FakeSim sim;
   Link link(sim);
