@@ -638,11 +638,13 @@ Result<Sx1280Packet> Sx1280::read_packet(uint8_t* buf, size_t cap) {
   buf_[1] = start;
   uint8_t ps[5] = {};
   uint8_t fei[3] = {};
-  begin_batch();  // the payload, the packet status and the frequency error in one
+  begin_batch();  // the payload, the packet status, the frequency error and the IRQ clear in one
   s = queue(size_t{length} + 3, buf, 3, length);
   if (s == Status::ok) s = read_command(reg::kGetPacketStatus, ps, 5);
   if (s == Status::ok) s = read_regs(reg::kRegFei, fei, 3);
+  if (s == Status::ok) s = clear_irq();
   if ((s = end_batch(s)) != Status::ok) return s;
+  if (single) state_ = Sx1280State::standby;  // as done() leaves it
   Sx1280Packet p;
   p.length = length;
   p.raw_rssi = ps[0];
@@ -651,7 +653,6 @@ Result<Sx1280Packet> Sx1280::read_packet(uint8_t* buf, size_t cap) {
   p.snr_db = static_cast<float>(p.raw_snr) * 0.25f;
   p.freq_error_hz =
       freq_error_hz((uint32_t{fei[0]} << 16) | (uint32_t{fei[1]} << 8) | fei[2], cfg_.bandwidth);
-  if ((s = done(Status::ok)) != Status::ok) return s;
   ++counters_.rx_packets;
   return p;
 }
@@ -781,13 +782,13 @@ Result<Sx1280RangingResult> Sx1280::finish_ranging() {
     if (s == Status::ok) s = read_regs(reg::kRegRangingResult, res, 4);
     if (s == Status::ok) s = read_regs(reg::kRegFei, fei, 3);
     if (s == Status::ok) s = command1(reg::kSetStandby, reg::kStandbyRc);
+    if (s == Status::ok) s = clear_irq();
     s = end_batch(s);
     if (s != Status::ok) return fail_ranging(s);
     r.raw = sign_extend24((uint32_t{res[0]} << 16) | (uint32_t{res[1]} << 8) | res[2]);
     r.distance_mm = raw_to_mm(r.raw, r.bandwidth);
     r.rssi_dbm = -static_cast<float>(res[3]) * 0.5f;
     r.freq_error_hz = freq_error_hz((uint32_t{fei[0]} << 16) | (uint32_t{fei[1]} << 8) | fei[2], r.bandwidth);
-    (void)clear_irq();
     ++counters_.ranging_results;
     s = restore();
     if (s != Status::ok) return s;
@@ -795,10 +796,11 @@ Result<Sx1280RangingResult> Sx1280::finish_ranging() {
   }
   if (!master && (flags & reg::kIrqSlaveResponseDone)) {
     uint8_t rssi = 0;
+    begin_batch();
     Status s = read_regs(reg::kRegRangingRssi, &rssi, 1);
-    if (s != Status::ok) return fail_ranging(s);
+    if (s == Status::ok) s = clear_irq();
+    if ((s = end_batch(s)) != Status::ok) return fail_ranging(s);
     r.rssi_dbm = -static_cast<float>(rssi) * 0.5f;
-    (void)clear_irq();
     ++counters_.slave_responses;
     s = restore();
     if (s != Status::ok) return s;
