@@ -150,7 +150,16 @@ class ModelSpi final : public hal::SpiDevice {
   Status poll(const uint8_t*, uint8_t*, size_t, size_t, uint8_t, uint8_t, uint32_t, uint32_t) override {
     return Status::not_supported;  // the SX1280 driver waits on BUSY instead
   }
+  // The default loop, counted: how the driver groups its commands.
+  Status transfer_each_when(hal::GpioPin& ready, bool level, uint32_t timeout_us, const hal::SpiTransaction* t,
+                            size_t n, size_t& done) override {
+    ++sequences;
+    sequence_sizes.push_back(n);
+    return SpiDevice::transfer_each_when(ready, level, timeout_us, t, n, done);
+  }
   uint32_t transactions = 0;
+  uint32_t sequences = 0;
+  std::vector<size_t> sequence_sizes;
   bool fail = false;
   bool no_chip = false;
 
@@ -393,6 +402,48 @@ TEST_F(Sx1280DriverTest, StuckBusyIsATimeoutCountedAndBoundedNeverAHang) {
   EXPECT_EQ(c.drv.counters().busy_timeouts, 1u);
   EXPECT_EQ(c.drv.state(), Sx1280State::off);
   w2.advance_to(clock.now_us() + 300000);  // (the second world's chips are not checked)
+}
+
+// The fixed sequences go out as batches (one request each on the simulator
+// bus); a read whose value the next write needs ends one.
+TEST_F(Sx1280DriverTest, FixedSequencesAreBatchesSplitOnlyByReadModifyWrites) {
+  init_both();
+  a.spi.sequence_sizes.clear();
+  ASSERT_EQ(a.drv.configure(swarmsat::drivers::sx1280_crosslink_config()), Status::ok);
+  EXPECT_EQ(a.spi.sequence_sizes, (std::vector<size_t>{9, 2}));  // modem + FEC read | FEC write + type
+  a.spi.sequence_sizes.clear();
+  const uint8_t d[4] = {1, 2, 3, 4};
+  ASSERT_TRUE(a.drv.start_tx(d, 4).ok());
+  EXPECT_EQ(a.spi.sequence_sizes, (std::vector<size_t>{6}));
+  ASSERT_EQ(b.drv.start_rx(100000), Status::ok);
+  EXPECT_EQ(b.spi.sequence_sizes.back(), 5u);
+  ASSERT_EQ(b.drv.standby(), Status::ok);
+  ASSERT_EQ(a.drv.standby(), Status::ok);
+  a.spi.sequence_sizes.clear();
+  b.spi.sequence_sizes.clear();
+  const auto r = range(0x12345678, 0x12345678);
+  ASSERT_TRUE(r.ok()) << hal::to_string(r.status());
+  ASSERT_GE(a.spi.sequence_sizes.size(), 1u);
+  EXPECT_EQ(a.spi.sequence_sizes[0], 15u);  // the master's start: one batch
+  ASSERT_GE(b.spi.sequence_sizes.size(), 2u);
+  EXPECT_EQ(b.spi.sequence_sizes[0], 11u);  // the slave's: split at its address-width read
+  EXPECT_EQ(b.spi.sequence_sizes[1], 6u);
+  EXPECT_EQ(a.drv.counters().command_errors + b.drv.counters().command_errors, 0u);
+}
+
+// A BUSY that never falls stops a batch at its first transaction: counted
+// once, nothing clocked.
+TEST_F(Sx1280DriverTest, AStuckBusyStopsABatchAndCountsOnce) {
+  init_both();
+  const uint32_t before = a.spi.transactions;
+  const uint32_t timeouts = a.drv.counters().busy_timeouts;
+  world.a.set_busy_stuck(true);
+  const uint8_t d[4] = {1, 2, 3, 4};
+  EXPECT_EQ(a.drv.start_tx(d, 4).status(), Status::timeout);
+  // The batch and the single SetStandby of the failure path.
+  EXPECT_EQ(a.drv.counters().busy_timeouts - timeouts, 2u);
+  EXPECT_EQ(a.spi.transactions, before);
+  world.a.set_busy_stuck(false);
 }
 
 TEST_F(Sx1280DriverTest, SleepIsWokenByTheNextCommandWithBusyWaited) {
