@@ -357,10 +357,9 @@ void Simulator::handle(Node& n, const FrameView& f) {
         const uint8_t* p = r.bytes(len);
         if (p) b->tx.emplace_back(p, p + len);
       }
-      if (r.failed() || b->tx.size() != count) break;  // counted as a short frame below
-      if (!b->m) {
-        std::vector<uint8_t> body{static_cast<uint8_t>(Status::no_device), 0, 0};
-        send(n, Type::spi_batch_data, body);
+      if (r.failed() || b->tx.size() != count || !b->m) {  // a short frame is also counted below
+        const Status s = b->m ? Status::invalid_argument : Status::no_device;
+        send(n, Type::spi_batch_data, std::vector<uint8_t>{static_cast<uint8_t>(s), 0, 0});
         break;
       }
       b->reply.assign(3, 0);
