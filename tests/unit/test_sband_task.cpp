@@ -649,8 +649,10 @@ TEST_F(SbandTest, BulkLinkTestDeliversEveryByteBetweenTheRangingWindows) {
     if (g.from != 0 || g.bytes.size() < 2 || g.bytes[1] != static_cast<uint8_t>(comms::CrosslinkType::bulk)) continue;
     ++chunks;
     const uint64_t g_end = end_of(0, g.start_us);
-    for (const auto& f : channel.frames)
-      if (f.from != 0) EXPECT_FALSE(f.start_us < g_end && g.start_us < end_of(f.from, f.start_us)) << "a frame over a chunk";
+    for (const auto& f : channel.frames) {
+      if (f.from == 0) continue;
+      EXPECT_FALSE(f.start_us < g_end && g.start_us < end_of(f.from, f.start_us)) << "a frame over a chunk";
+    }
   }
   EXPECT_EQ(chunks, static_cast<int>(39 * tx.size()));
 }
