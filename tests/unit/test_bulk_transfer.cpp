@@ -22,6 +22,7 @@ using swarmsat::comms::kBulkMaxChunk;
 // never arrive; the receiver's bitmap is built the way ReplayTable does
 // (bit i = sequence - 1 - i arrived). Returns false when no ack came back.
 struct Link {
+  Link(BulkSender& t, BulkReceiver& r) : tx(t), rx(r) {}
   BulkSender& tx;
   BulkReceiver& rx;
   uint64_t seq = 100;
