@@ -7,16 +7,15 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <tuple>
 
 #include "firmware/core/line_writer.hpp"
-#include "hal/wire/board_map.hpp"
 #include "hal/wire/wire_hal.hpp"
 #include "port_host/node/fd_stream.hpp"
 #include "support/sim_thread_node.hpp"
 
 namespace {
 
-namespace hb = hal::wire::board;
 using swarmsat::LineWriter;
 using hal::Status;
 
@@ -27,15 +26,8 @@ int batch_node(int fd) {
   hal::wire::Link link(stream);
   hal::wire::HelloAck ack;
   if (!link.hello(hal::wire::NodeKind::host, "spi-batch-test", ack)) return 5;
-  hal::wire::WireClock clock(link);
-  hal::wire::WirePower power(link);
-  hal::wire::WireUart console(link, hb::kConsoleUart, 115200, hb::kEventConsoleRx);
-  hal::wire::WireSpiDevice spi(link, hb::kRadioSpiBus, hb::kSbandCs);
-  hal::wire::WireSpiDevice nothing(link, hb::kRadioSpiBus, hb::kUhfCs);  // no model there
-  hal::wire::WireGpioPin reset(link, hb::kSbandResetPin, 0);
-  hal::wire::WireGpioPin busy(link, hb::kSbandBusyPin, 0);
-  (void)reset.configure(hal::PinMode::output, hal::Edge::none);
-  (void)busy.configure(hal::PinMode::input, hal::Edge::none);
+  swarmsat::test::SbandWireHal hw(link);
+  auto [clock, power, spi, nothing, reset, busy] = std::tie(hw.clock, hw.power, hw.spi, hw.nothing, hw.reset, hw.busy);
 
   LineWriter<600> w;
   w.str("BATCH");
@@ -92,17 +84,15 @@ int batch_node(int fd) {
   w.kv("after", hal::to_string(s)).kv("after_byte", check[3]);
 
   s = nothing.transfer_each_when(busy, false, 1000, t, 4, done);
-  w.kv("nodev", hal::to_string(s)).kv("nodev_done", done).ch('\n');
-  console.write(w.data(), w.size());
-  return swarmsat::test::finish_node(link, power);
+  w.kv("nodev", hal::to_string(s)).kv("nodev_done", done);
+  return hw.report_and_finish(w);
 }
 
 TEST(SimSpiBatch, ASequenceIsTimedAsItsRequestsAndStopsAtATimeout) {
   const std::string log = swarmsat::test::run_one_node("spi-batch-test", {"sx1280"}, 1, &batch_node,
                                                        ::testing::TempDir() + "/sim_spi_batch");
-  const auto pos = log.find("BATCH ");
-  ASSERT_NE(pos, std::string::npos) << log;
-  const std::string line = log.substr(pos, log.find('\n', pos) - pos) + " ";
+  const std::string line = swarmsat::test::report_line(log, "BATCH");
+  ASSERT_FALSE(line.empty()) << log;
   auto has = [&](const std::string& kv) { return line.find(" " + kv + " ") != std::string::npos; };
   EXPECT_TRUE(has("batch_ok=1")) << line;
   EXPECT_TRUE(has("single_ok=1")) << line;

@@ -7,16 +7,15 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <tuple>
 
 #include "firmware/core/line_writer.hpp"
-#include "hal/wire/board_map.hpp"
 #include "hal/wire/wire_hal.hpp"
 #include "port_host/node/fd_stream.hpp"
 #include "support/sim_thread_node.hpp"
 
 namespace {
 
-namespace hb = hal::wire::board;
 using swarmsat::LineWriter;
 using hal::Status;
 
@@ -27,15 +26,8 @@ int when_node(int fd) {
   hal::wire::Link link(stream);
   hal::wire::HelloAck ack;
   if (!link.hello(hal::wire::NodeKind::host, "spi-when-test", ack)) return 5;
-  hal::wire::WireClock clock(link);
-  hal::wire::WirePower power(link);
-  hal::wire::WireUart console(link, hb::kConsoleUart, 115200, hb::kEventConsoleRx);
-  hal::wire::WireSpiDevice spi(link, hb::kRadioSpiBus, hb::kSbandCs);
-  hal::wire::WireSpiDevice nothing(link, hb::kRadioSpiBus, hb::kUhfCs);  // no model there
-  hal::wire::WireGpioPin reset(link, hb::kSbandResetPin, 0);
-  hal::wire::WireGpioPin busy(link, hb::kSbandBusyPin, 0);
-  (void)reset.configure(hal::PinMode::output, hal::Edge::none);
-  (void)busy.configure(hal::PinMode::input, hal::Edge::none);
+  swarmsat::test::SbandWireHal hw(link);
+  auto [clock, power, spi, nothing, reset, busy] = std::tie(hw.clock, hw.power, hw.spi, hw.nothing, hw.reset, hw.busy);
 
   LineWriter<400> w;
   w.str("WHEN");
@@ -79,17 +71,15 @@ int when_node(int fd) {
   w.kv("reset_lo", hal::to_string(s)).kv("reset_lo_us", took());
 
   s = nothing.transfer_when(busy, false, 1000, st, st, sizeof st);
-  w.kv("nodev", hal::to_string(s)).ch('\n');
-  console.write(w.data(), w.size());
-  return swarmsat::test::finish_node(link, power);
+  w.kv("nodev", hal::to_string(s));
+  return hw.report_and_finish(w);
 }
 
 TEST(SimSpiWhen, TransfersWhenTheLineGetsThereAndNothingOnTimeout) {
   const std::string log = swarmsat::test::run_one_node("spi-when-test", {"sx1280"}, 1, &when_node,
                                                        ::testing::TempDir() + "/sim_spi_when");
-  const auto pos = log.find("WHEN ");
-  ASSERT_NE(pos, std::string::npos) << log;
-  const std::string line = log.substr(pos, log.find('\n', pos) - pos) + " ";
+  const std::string line = swarmsat::test::report_line(log, "WHEN");
+  ASSERT_FALSE(line.empty()) << log;
   auto has = [&](const std::string& kv) { return line.find(" " + kv + " ") != std::string::npos; };
   // The write went out when BUSY fell, one boot time (1500 us) after NRESET rose.
   EXPECT_TRUE(has("boot=ok")) << line;

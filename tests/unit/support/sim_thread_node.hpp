@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hal/wire/board_map.hpp"
 #include "hal/wire/wire_hal.hpp"
 #include "port_host/sim/simulator.hpp"
 
@@ -20,6 +21,45 @@ inline int finish_node(hal::wire::Link& link, hal::wire::WirePower& power) {
   link.post(hal::wire::Type::bye, bye, sizeof(bye));
   link.flush();
   return 0;
+}
+
+// The wire HAL a node thread composes, after its hello, to talk to the
+// simulator's SX1280 model with raw commands: its SPI device and pins, a
+// chip select with no model behind it, the console, the clock and power.
+struct SbandWireHal {
+  explicit SbandWireHal(hal::wire::Link& l)
+      : link(l),
+        clock(l),
+        power(l),
+        console(l, hal::wire::board::kConsoleUart, 115200, hal::wire::board::kEventConsoleRx),
+        spi(l, hal::wire::board::kRadioSpiBus, hal::wire::board::kSbandCs),
+        nothing(l, hal::wire::board::kRadioSpiBus, hal::wire::board::kUhfCs),
+        reset(l, hal::wire::board::kSbandResetPin, 0),
+        busy(l, hal::wire::board::kSbandBusyPin, 0) {
+    (void)reset.configure(hal::PinMode::output, hal::Edge::none);
+    (void)busy.configure(hal::PinMode::input, hal::Edge::none);
+  }
+  // Writes the report line, then ends the node's run (finish_node).
+  template <typename Line>
+  int report_and_finish(Line& w) {
+    w.ch('\n');
+    console.write(w.data(), w.size());
+    return finish_node(link, power);
+  }
+  hal::wire::Link& link;
+  hal::wire::WireClock clock;
+  hal::wire::WirePower power;
+  hal::wire::WireUart console;
+  hal::wire::WireSpiDevice spi, nothing;
+  hal::wire::WireGpioPin reset, busy;
+};
+
+// The first console line of `log` that starts with `word` and a space, with
+// a space appended, so that " key=value " finds one whole field.
+inline std::string report_line(const std::string& log, const std::string& word) {
+  const auto pos = log.find(word + " ");
+  if (pos == std::string::npos) return {};
+  return log.substr(pos, log.find('\n', pos) - pos) + " ";
 }
 
 // Runs `entry` as the only node, with `devices`, for duration_s; returns events.log.
