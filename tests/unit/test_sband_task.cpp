@@ -34,6 +34,7 @@
 #include "port_host/sim/devices/sx1280_model.hpp"
 #include "support/fake_hal.hpp"
 #include "support/sx1276_bench.hpp"  // WaitLog
+#include "support/sx1280_bench.hpp"
 #include "support/test_key.hpp"
 
 namespace {
@@ -48,7 +49,7 @@ namespace nav = swarmsat::nav;
 namespace tasks = swarmsat::tasks;
 namespace fl = swarmsat::flight_log;
 
-constexpr hal::EventMask kDio1Event = 1u << 4;
+constexpr hal::EventMask kDio1Event = swarmsat::test::kSx1280Dio1Event;
 constexpr double kT0 = 1.40e9;  // GPS seconds at spacecraft time 0 (2024-05)
 constexpr uint8_t kIds[3] = {0x3A, 0x3B, 0x3C};
 
@@ -102,50 +103,6 @@ struct Orbits {
     return r + f[i].velocity() * dt + r * (-0.5 * 3.986004418e14 / (rn * rn * rn) * dt * dt);
   }
   double distance(size_t i, size_t j, double t_s) const { return nav::norm(at(i, t_s) - at(j, t_s)); }
-};
-
-class Channel;
-
-class ModelSpi final : public hal::SpiDevice {
- public:
-  ModelSpi(Channel& w, Sx1280Model& m, FakeClock& c) : world_(w), model_(m), clock_(c) {}
-  Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override;
-  Status poll(const uint8_t*, uint8_t*, size_t, size_t, uint8_t, uint8_t, uint32_t, uint32_t) override {
-    return Status::not_supported;
-  }
-
- private:
-  Channel& world_;
-  Sx1280Model& model_;
-  FakeClock& clock_;
-};
-
-class ModelPin final : public hal::GpioPin {
- public:
-  enum class Role { reset, busy, dio1 };
-  ModelPin(Role r, Channel& w, Sx1280Model& m, FakeClock& c, WaitLog& log)
-      : role_(r), world_(w), model_(m), clock_(c), log_(log) {}
-  Status configure(hal::PinMode, hal::Edge) override { return Status::ok; }
-  void write(bool level) override {
-    driven_ = level;
-    if (role_ == Role::reset) model_.set_reset_line(clock_.now_us(), level);
-  }
-  bool read() override;
-  Status wait_level(bool want, uint32_t timeout_us) override;
-  hal::EventMask edge_event() const override { return role_ == Role::dio1 ? kDio1Event : 0; }
-  bool level() const {
-    if (role_ == Role::busy) return model_.busy();
-    if (role_ == Role::dio1) return model_.dio1();
-    return driven_;
-  }
-
- private:
-  Role role_;
-  Channel& world_;
-  Sx1280Model& model_;
-  FakeClock& clock_;
-  WaitLog& log_;
-  bool driven_ = true;
 };
 
 // The S-band channel between N models.
@@ -254,41 +211,8 @@ class Channel {
   std::vector<Ev> pending_;
 };
 
-Status ModelSpi::transfer(const uint8_t* tx, uint8_t* rx, size_t len) {
-  world_.advance_to(clock_.now_us());
-  std::vector<uint8_t> out(tx ? std::vector<uint8_t>(tx, tx + len) : std::vector<uint8_t>(len, 0));
-  std::vector<uint8_t> in(len, 0);
-  model_.transfer(clock_.now_us(), out.data(), in.data(), len);
-  if (rx) std::copy(in.begin(), in.end(), rx);
-  return Status::ok;
-}
-
-bool ModelPin::read() {
-  world_.advance_to(clock_.now_us());
-  return level();
-}
-
-Status ModelPin::wait_level(bool want, uint32_t timeout_us) {
-  const uint64_t deadline = clock_.now_us() + timeout_us;
-  Status result = Status::timeout;
-  for (int guard = 0; guard < 100000; ++guard) {
-    world_.advance_to(clock_.now_us());
-    if (level() == want) {
-      result = Status::ok;
-      break;
-    }
-    const uint64_t next = world_.next_event_us();
-    if (next > deadline) {
-      clock_.advance_to(deadline);
-      world_.advance_to(deadline);
-      result = level() == want ? Status::ok : Status::timeout;
-      break;
-    }
-    clock_.advance_to(next);
-  }
-  log_.waits.push_back({clock_.now_us(), timeout_us, result});
-  return result;
-}
+using ModelSpi = swarmsat::test::Sx1280ModelSpi<Channel>;
+using ModelPin = swarmsat::test::Sx1280ModelPin<Channel>;
 
 class Nav final : public tasks::SbandNavSource {
  public:

@@ -23,6 +23,7 @@
 #include "port_host/sim/devices/sx1280_model.hpp"
 #include "support/fake_hal.hpp"
 #include "support/sx1276_bench.hpp"  // WaitLog
+#include "support/sx1280_bench.hpp"
 
 namespace {
 
@@ -37,7 +38,7 @@ using swarmsat::test::FakeClock;
 using swarmsat::test::WaitLog;
 namespace reg = swarmsat::drivers::sx1280_reg;
 
-constexpr hal::EventMask kDio1Event = 1u << 4;
+constexpr hal::EventMask kDio1Event = swarmsat::test::kSx1280Dio1Event;
 constexpr uint32_t kMaxAllowedWaitUs = 3'000'000;
 
 // The channel between the two chips.
@@ -133,107 +134,8 @@ class World {
   std::vector<Ev> pending_;
 };
 
-class ModelSpi final : public hal::SpiDevice {
- public:
-  ModelSpi(World& w, Sx1280Model& m, FakeClock& c) : world_(w), model_(m), clock_(c) {}
-  Status transfer(const uint8_t* tx, uint8_t* rx, size_t len) override {
-    ++transactions;
-    if (fail) return Status::io_error;
-    world_.advance_to(clock_.now_us());
-    std::vector<uint8_t> out(tx ? std::vector<uint8_t>(tx, tx + len) : std::vector<uint8_t>(len, 0));
-    std::vector<uint8_t> in(len, 0);
-    model_.transfer(clock_.now_us(), out.data(), in.data(), len);
-    if (no_chip) std::fill(in.begin(), in.end(), uint8_t{0xFF});  // MISO pulled up, nothing there
-    if (rx) std::copy(in.begin(), in.end(), rx);
-    return Status::ok;
-  }
-  Status poll(const uint8_t*, uint8_t*, size_t, size_t, uint8_t, uint8_t, uint32_t, uint32_t) override {
-    return Status::not_supported;  // the SX1280 driver waits on BUSY instead
-  }
-  // The default loop, counted: how the driver groups its commands.
-  Status transfer_each_when(hal::GpioPin& ready, bool level, uint32_t timeout_us, const hal::SpiTransaction* t,
-                            size_t n, size_t& done) override {
-    ++sequences;
-    sequence_sizes.push_back(n);
-    return SpiDevice::transfer_each_when(ready, level, timeout_us, t, n, done);
-  }
-  uint32_t transactions = 0;
-  uint32_t sequences = 0;
-  std::vector<size_t> sequence_sizes;
-  bool fail = false;
-  bool no_chip = false;
-
- private:
-  World& world_;
-  Sx1280Model& model_;
-  FakeClock& clock_;
-};
-
-class ModelPin final : public hal::GpioPin {
- public:
-  enum class Role { reset, busy, dio1 };
-  ModelPin(Role r, World& w, Sx1280Model& m, FakeClock& c, WaitLog& log)
-      : role_(r), world_(w), model_(m), clock_(c), log_(log) {}
-  Status configure(hal::PinMode m, hal::Edge e) override {
-    mode = m;
-    edge = e;
-    return Status::ok;
-  }
-  void write(bool level) override {
-    writes.emplace_back(clock_.now_us(), level);
-    driven = level;
-    if (role_ == Role::reset) model_.set_reset_line(clock_.now_us(), level);
-  }
-  bool read() override {
-    world_.advance_to(clock_.now_us());
-    return level();
-  }
-  Status wait_level(bool want, uint32_t timeout_us) override {
-    const uint64_t deadline = clock_.now_us() + timeout_us;
-    Status result = Status::timeout;
-    for (int guard = 0; guard < 100000; ++guard) {  // each round reaches an event or the bound
-      world_.advance_to(clock_.now_us());
-      if (level() == want) {
-        result = Status::ok;
-        break;
-      }
-      const uint64_t next = world_.next_event_us();
-      if (next > deadline) {
-        clock_.advance_to(deadline);
-        world_.advance_to(deadline);
-        result = level() == want ? Status::ok : Status::timeout;
-        break;
-      }
-      clock_.advance_to(next);
-    }
-    log_.waits.push_back({clock_.now_us(), timeout_us, result});
-    return result;
-  }
-  hal::EventMask edge_event() const override { return role_ == Role::dio1 ? kDio1Event : 0; }
-
-  hal::PinMode mode = hal::PinMode::input;
-  hal::Edge edge = hal::Edge::none;
-  bool driven = true;
-  std::vector<std::pair<uint64_t, bool>> writes;
-
- private:
-  bool level() const {
-    switch (role_) {
-      case Role::busy:
-        return model_.busy();
-      case Role::dio1:
-        return model_.dio1();
-      case Role::reset:
-        break;
-    }
-    return driven;
-  }
-  Role role_;
-  World& world_;
-  Sx1280Model& model_;
-  FakeClock& clock_;
-  WaitLog& log_;
-};
+using ModelSpi = swarmsat::test::Sx1280ModelSpi<World>;
+using ModelPin = swarmsat::test::Sx1280ModelPin<World>;
 
 // One satellite's radio: the driver with its SPI and three pins.
 struct Radio {
