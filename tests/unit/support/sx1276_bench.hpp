@@ -32,6 +32,33 @@ struct WaitLog {
   }
 };
 
+// A pin's bounded wait in fake time: `world` (advance_to(us), next_event_us())
+// is stepped through its events until level() == want or the bound, in at
+// most max_rounds steps; logged when `log` is given.
+template <class World, class Level>
+hal::Status wait_in_fake_time(World& world, FakeClock& clock, bool want, uint32_t timeout_us, int max_rounds,
+                              Level level, WaitLog* log) {
+  const uint64_t deadline = clock.now_us() + timeout_us;
+  hal::Status result = hal::Status::timeout;
+  for (int guard = 0; guard < max_rounds; ++guard) {  // each round reaches an event or the bound
+    world.advance_to(clock.now_us());
+    if (level() == want) {
+      result = hal::Status::ok;
+      break;
+    }
+    const uint64_t next = world.next_event_us();
+    if (next > deadline) {
+      clock.advance_to(deadline);
+      world.advance_to(deadline);
+      result = level() == want ? hal::Status::ok : hal::Status::timeout;
+      break;
+    }
+    clock.advance_to(next);
+  }
+  if (log) log->waits.push_back({clock.now_us(), timeout_us, result});
+  return result;
+}
+
 class ModelSpi final : public hal::SpiDevice {
  public:
   ModelSpi(sim::Sx1276Model& m, FakeClock& c) : model_(m), clock_(c) {}
@@ -85,25 +112,7 @@ class ModelPin final : public hal::GpioPin {
     return level();
   }
   hal::Status wait_level(bool want, uint32_t timeout_us) override {
-    const uint64_t deadline = clock_.now_us() + timeout_us;
-    hal::Status result = hal::Status::timeout;
-    for (int guard = 0; guard < 1000; ++guard) {  // each round reaches an event or the bound
-      model_.advance_to(clock_.now_us());
-      if (level() == want) {
-        result = hal::Status::ok;
-        break;
-      }
-      const uint64_t next = model_.next_event_us();
-      if (next > deadline) {
-        clock_.advance_to(deadline);
-        model_.advance_to(deadline);
-        result = level() == want ? hal::Status::ok : hal::Status::timeout;
-        break;
-      }
-      clock_.advance_to(next);
-    }
-    if (log_) log_->waits.push_back({clock_.now_us(), timeout_us, result});
-    return result;
+    return wait_in_fake_time(model_, clock_, want, timeout_us, 1000, [this] { return level(); }, log_);
   }
   hal::EventMask edge_event() const override { return role_ == Role::dio0 ? event_ : 0; }
 

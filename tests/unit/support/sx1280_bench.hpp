@@ -77,25 +77,7 @@ class Sx1280ModelPin final : public hal::GpioPin {
     return level();
   }
   hal::Status wait_level(bool want, uint32_t timeout_us) override {
-    const uint64_t deadline = clock_.now_us() + timeout_us;
-    hal::Status result = hal::Status::timeout;
-    for (int guard = 0; guard < 100000; ++guard) {  // each round reaches an event or the bound
-      world_.advance_to(clock_.now_us());
-      if (level() == want) {
-        result = hal::Status::ok;
-        break;
-      }
-      const uint64_t next = world_.next_event_us();
-      if (next > deadline) {
-        clock_.advance_to(deadline);
-        world_.advance_to(deadline);
-        result = level() == want ? hal::Status::ok : hal::Status::timeout;
-        break;
-      }
-      clock_.advance_to(next);
-    }
-    log_.waits.push_back({clock_.now_us(), timeout_us, result});
-    return result;
+    return wait_in_fake_time(world_, clock_, want, timeout_us, 100000, [this] { return level(); }, &log_);
   }
   hal::EventMask edge_event() const override { return role_ == Role::dio1 ? kSx1280Dio1Event : 0; }
   // The line as the model drives it (BUSY, DIO1) or as last written (NRESET).
