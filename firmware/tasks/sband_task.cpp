@@ -441,14 +441,19 @@ void SbandTask::start_slot(uint64_t now) {
   radio_state_ = s.master ? Radio::master : Radio::slave;
 }
 
+// Whether a frame of toa_us started now ends kTxGuardUs before the next slot
+// begins. A master's entry is `tolerance` after its slot's start; a slave's is the start.
+bool SbandTask::ends_before_slot(uint64_t now, uint32_t toa_us) const {
+  const uint64_t slot = next_slot_us();
+  if (slot == core::Scheduler::kNever) return true;
+  const uint64_t lead = slots_[slot_next_].master ? cfg_.tolerance_ms * 1000u : 0u;
+  return now + toa_us + kTxGuardUs <= slot - lead;
+}
+
 bool SbandTask::start_tx_item(uint64_t now) {
   const TxItem& it = txq_[tx_head_];
   const uint32_t toa = lora_toa_us(it.len);
-  const uint64_t slot = next_slot_us();
-  // A master's action is `tolerance` after its slot's start; a slave's is the start.
-  const uint64_t lead = slot != core::Scheduler::kNever && slots_[slot_next_].master ? cfg_.tolerance_ms * 1000u : 0u;
-  const uint64_t slot_start = slot == core::Scheduler::kNever ? slot : slot - lead;
-  if (now + toa + kTxGuardUs > slot_start || (!it.immediate && next_turn_us(now, toa) != now)) {
+  if (!ends_before_slot(now, toa) || (!it.immediate && next_turn_us(now, toa) != now)) {
     ++stats_.tx_deferred;
     return false;
   }
@@ -881,10 +886,7 @@ bool SbandTask::start_bulk_chunk(uint64_t now) {
   if (!bulk_tx_.next_chunk(c, last)) return false;
   const size_t len = comms::kCrosslinkOverhead + comms::kBulkFixedSize + c.length;
   const uint32_t toa = lora_toa_us(len);
-  const uint64_t slot = next_slot_us();
-  const uint64_t lead = slot != core::Scheduler::kNever && slots_[slot_next_].master ? cfg_.tolerance_ms * 1000u : 0u;
-  const uint64_t slot_start = slot == core::Scheduler::kNever ? slot : slot - lead;
-  if (now + toa + kTxGuardUs > slot_start) return false;
+  if (!ends_before_slot(now, toa)) return false;
   if (!bulk_tx_.mid_burst() && (next_turn_us(now, toa) != now || now < quiet_until_us_)) return false;
   comms::fill_bulk_test(c.transfer_id, c.offset, c.data, c.length);
   if (!begin_frame(comms::CrosslinkType::bulk, bulk_tx_.peer(), last ? comms::kCrosslinkAckRequested : 0))
@@ -1021,8 +1023,6 @@ bool SbandTask::own_state(nav::SharedState& own, double sig[8]) const {
   own.params = f->params();
   if (cfg_.share_fixes) {
     if (!nav_.latest_fix(own)) return false;
-    own.id = cfg_.own_id;
-    own.params = f->params();
     for (int i = 0; i < 3; ++i) {
       sig[i] = own.pos_sigma_m;
       sig[3 + i] = own.vel_sigma_mps;

@@ -239,6 +239,7 @@ class SbandTask final : public core::Task, public SwarmStatusSource {
   void listen(uint64_t now_us);
   void start_slot(uint64_t now_us);
   uint64_t next_slot_us() const;
+  bool ends_before_slot(uint64_t now_us, uint32_t toa_us) const;
   uint64_t ranging_busy_until_us() const;
   uint64_t next_turn_us(uint64_t now_us, uint32_t toa_us) const;
   void update_env(double t_s);
