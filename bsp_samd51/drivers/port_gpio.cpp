@@ -91,4 +91,13 @@ hal::Status PortGpio::wait_level(bool level, uint32_t timeout_us) {
   }
 }
 
+hal::Status switch_on(regs::Port& port, PinId pin, bool on_level, uint32_t up_us, DelayUs delay) {
+  if (!pin_valid(pin)) return hal::Status::ok;
+  PortGpio power(port, pin, delay);
+  power.write(on_level);
+  if (const hal::Status s = power.configure(hal::PinMode::output, hal::Edge::none); s != hal::Status::ok) return s;
+  if (up_us > 0) delay(up_us);
+  return hal::Status::ok;
+}
+
 }  // namespace swarmsat::bsp

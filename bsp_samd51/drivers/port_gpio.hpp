@@ -71,4 +71,9 @@ class PortGpio final : public hal::GpioPin {
   EdgeLine edge_;
 };
 
+// A load switch (a radio's supply): `pin` driven to `on_level` (the level
+// first, then the output: no glitch to the other one), then up_us of wait.
+// Nothing for kNoPin.
+hal::Status switch_on(regs::Port& port, PinId pin, bool on_level, uint32_t up_us, DelayUs delay);
+
 }  // namespace swarmsat::bsp

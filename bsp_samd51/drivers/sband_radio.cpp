@@ -15,13 +15,8 @@ hal::Status SbandRadio::init() {
       if (pins[i] == pins[j]) return hal::Status::invalid_argument;
     }
   }
-  if (pin_valid(w.power_enable)) {
-    PortGpio power(port_, w.power_enable, delay_);
-    power.write(w.power_on_level);  // the level first: no glitch to the other one
-    if (const hal::Status s = power.configure(hal::PinMode::output, hal::Edge::none); s != hal::Status::ok)
-      return s;
-    if (w.power_up_us > 0) delay_(w.power_up_us);
-  }
+  const hal::Status s = switch_on(port_, w.power_enable, w.power_on_level, w.power_up_us, delay_);
+  if (s != hal::Status::ok) return s;
   return device_.init();  // chip select high, then an output
 }
 
